@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(mdem VERSION 0.1.0 LANGUAGES CXX)
+
+# Build options (each one is built by CI):
+#   MDEM_NATIVE     -march=native (default ON: this machine's AVX-512); OFF gives a portable x86-64 build
+#   MDEM_SANITIZE   AddressSanitizer + UndefinedBehaviorSanitizer (default OFF)
+#   MDEM_WITH_VTK   the VTU/PVD writers in viz/ and the mdem app (default ON)
+option(MDEM_NATIVE "Build for the host CPU (-march=native)" ON)
+option(MDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MDEM_WITH_VTK "Build the VTK writers and the mdem application" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_package(OpenMP REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# Flags for the project's own targets.
+add_library(mdem_flags INTERFACE)
+target_compile_options(mdem_flags INTERFACE -Wall -Wextra -fno-math-errno)
+if(MDEM_NATIVE)
+  target_compile_options(mdem_flags INTERFACE -march=native)
+endif()
+if(MDEM_SANITIZE)
+  target_compile_options(mdem_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(mdem_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+add_subdirectory(kernels)
+if(MDEM_WITH_VTK)
+  add_subdirectory(viz)
+  add_subdirectory(app)
+endif()
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()
+
+option(MDEM_BENCHMARKS "Build the Google Benchmark suite" ON)
+if(MDEM_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

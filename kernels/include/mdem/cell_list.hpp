@@ -1,0 +1,38 @@
+// Sorted cell list: a counting sort of the discs into square cells, and the candidate pairs it
+// yields (centres closer than r_i + r_j + skin).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "mdem/particles.hpp"
+
+namespace mdem {
+
+struct CellList {
+  double x0 = 0, y0 = 0;  // m, lower-left corner of cell (0, 0)
+  double cell = 0;        // m, cell edge
+  int nx = 0, ny = 0;     // cells along x and y
+  std::vector<std::uint32_t> cell_start;  // size nx*ny + 1: first entry of each cell in `sorted`
+  std::vector<std::uint32_t> sorted;      // particle indices, cell by cell (row-major cells)
+
+  /// Sorts the discs into cells of edge >= min_cell over their bounding box.
+  void build(const Particles& p, double min_cell);
+  [[nodiscard]] int cell_x(double x) const;
+  [[nodiscard]] int cell_y(double y) const;
+};
+
+/// A candidate pair: array indices i, j with id[i] < id[j].
+struct PairIndex {
+  std::uint32_t i, j;
+  friend bool operator==(const PairIndex&, const PairIndex&) = default;
+};
+
+/// All pairs whose centres are closer than r_i + r_j + skin, ordered by the cell of the first disc
+/// (deterministic, whatever the number of threads). The cells must be at least 2 r_max + skin.
+std::vector<PairIndex> candidate_pairs(const Particles& p, const CellList& cells, double skin);
+
+/// The same set by an O(N^2) search, for tests.
+std::vector<PairIndex> candidate_pairs_brute_force(const Particles& p, double skin);
+
+}  // namespace mdem

@@ -1,0 +1,73 @@
+// The persistent contact list: candidate pairs with their history (shear and rolling springs)
+// keyed by the two global ids, the contact-wise force kernels and the particle-wise gather.
+//
+// Results do not depend on the number of threads, the skin or when the list is rebuilt: every pair
+// is oriented by id (i has the lower id), each contact is computed on its own, and each disc sums
+// its contacts in the order of its partners' ids (an open candidate adds an exact zero).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "mdem/aligned.hpp"
+#include "mdem/cell_list.hpp"
+#include "mdem/contact_law.hpp"
+#include "mdem/particles.hpp"
+
+namespace mdem {
+
+/// Which law a pair obeys. Specimen pairs (two inner discs) use the scene's contact parameters;
+/// boundary pairs (a membrane disc involved) are frictionless with no rolling resistance; the two
+/// neighbours of a membrane link interact through the link only.
+enum class PairClass : std::uint8_t { specimen, boundary, excluded };
+PairClass classify_pair(const Particles& p, std::uint32_t i, std::uint32_t j);
+
+/// The contact key: (min_id << 32) | max_id.
+constexpr std::uint64_t contact_key(std::uint32_t id_a, std::uint32_t id_b) {
+  const std::uint64_t lo = id_a < id_b ? id_a : id_b, hi = id_a < id_b ? id_b : id_a;
+  return (lo << 32) | hi;
+}
+
+enum class Kernel : std::uint8_t { reference, fast };
+
+/// Contact state bits.
+enum ContactState : std::uint8_t { touching = 1, sliding = 2, rolling_slip = 4 };
+
+struct ContactList {
+  // pairs: specimen class in [0, n_specimen), boundary class in [n_specimen, size())
+  aligned_vector<std::uint32_t> i, j;  // array indices (id[i] < id[j]), valid until a permute
+  aligned_vector<std::uint64_t> key;   // contact_key(id[i], id[j])
+  std::size_t n_specimen = 0;
+  // history
+  aligned_vector<double> u_s;      // m, shear spring
+  aligned_vector<double> theta_r;  // rad, rolling spring
+  // results of the last force pass
+  aligned_vector<double> fx, fy;   // N, force on j (the force on i is its negative)
+  aligned_vector<double> fn, ft;   // N, normal and shear force on j in the contact frame
+  aligned_vector<double> moment;   // N m, rolling moment on i (-moment on j)
+  aligned_vector<double> torque_i, torque_j;  // N m
+  aligned_vector<std::uint8_t> state;         // ContactState bits
+  // gather (CSR): entries of disc k are gather_entry[gather_start[k] .. gather_start[k+1]),
+  // each (contact << 1) | (1 if the disc is j), ordered by partner id
+  std::vector<std::uint32_t> gather_start, gather_entry;
+
+  [[nodiscard]] std::size_t size() const { return i.size(); }
+
+  /// Replaces the pairs with `pairs` (from candidate_pairs), carrying over the history of every
+  /// pair already present, and rebuilds the gather. Pairs of class `excluded` are dropped.
+  void rebuild(const Particles& p, const std::vector<PairIndex>& pairs);
+
+  /// Number of touching contacts (specimen and boundary) after the last force pass.
+  [[nodiscard]] std::size_t touching_count(std::size_t begin, std::size_t end) const;
+};
+
+/// Contact-wise pass over contacts [begin, end): computes every contact with the law of `p`
+/// (variant v), updates its history and stores its results. The reference kernel is a plain
+/// scalar loop; the fast kernel is OpenMP-threaded and SIMD-vectorised.
+void pair_forces(const ContactParams& p, LawVariant v, const Particles& parts, ContactList& cl,
+                 std::size_t begin, std::size_t end, double dt, Kernel kernel);
+
+/// Particle-wise gather: fx, fy, torque of every disc set to the sum over its contacts.
+void gather_forces(Particles& parts, const ContactList& cl);
+
+}  // namespace mdem

@@ -1,0 +1,72 @@
+// A DEM system: discs, their contacts, walls and membranes, and one cycle of the scheme.
+//
+// One cycle (Cundall & Strack): [rebuild the candidate pairs if a disc moved more than half the
+// skin] -> contact-wise force pass -> particle-wise gather -> walls, links and pressure ->
+// leapfrog -> boundary kinematics (walls move, membrane end discs follow the platens).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "mdem/boundaries.hpp"
+#include "mdem/cell_list.hpp"
+#include "mdem/contacts.hpp"
+#include "mdem/particles.hpp"
+
+namespace mdem {
+
+struct SystemParams {
+  ContactParams specimen;        // law between two inner discs
+  ContactParams boundary;        // law between a membrane disc and any other disc
+  double dt = 1.0e-5;            // s
+  double skin = 1.0e-3;          // m, candidate-pair skin
+  double local_damping = 0.0;    // -, Cundall local damping (preparation only; 0 = off)
+  Kernel kernel = Kernel::fast;  // contact-wise kernel
+  bool reorder = true;           // sort the particle arrays into cell order at every rebuild
+};
+
+class System {
+ public:
+  Particles particles;
+  ContactList contacts;
+  std::vector<WallSpec> walls;
+  WallContacts wall_contacts;
+  std::vector<MembraneChain> membranes;
+  SystemParams params;
+  std::uint64_t cycle = 0;     // cycles done
+  std::uint64_t rebuilds = 0;  // candidate-list rebuilds done
+
+  /// Force the next compute_forces() to rebuild the candidate pairs (after editing the system).
+  void invalidate() { stale_ = true; }
+
+  /// Rebuild if needed, then all forces and torques of the current state.
+  void compute_forces();
+  /// Leapfrog step and boundary kinematics.
+  void integrate();
+  /// compute_forces() + integrate().
+  void step() {
+    compute_forces();
+    integrate();
+  }
+
+  /// Force along the wall's inward normal that the discs exert on wall w (N per m), contacts only.
+  [[nodiscard]] double wall_load(std::uint32_t w) const { return wall_contacts.wall_load(w); }
+  /// Force that the membrane end discs tied to wall w exert on it along the inward normal (N per m).
+  [[nodiscard]] double membrane_wall_load(std::uint32_t w) const;
+
+  /// Kinetic energy (J per m), translational plus rotational, of the discs in `group` (all if < 0).
+  [[nodiscard]] double kinetic_energy(int group = -1) const;
+
+ private:
+  void rebuild();
+  [[nodiscard]] bool needs_rebuild() const;
+  void apply_end_constraints();
+
+  bool stale_ = true;
+  CellList cells_;
+  aligned_vector<double> x_build_, y_build_;
+  std::vector<double> wall_x_build_, wall_y_build_;
+  std::vector<double> end_load_;  // per wall, from the last force pass
+};
+
+}  // namespace mdem

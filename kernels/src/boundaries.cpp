@@ -1,0 +1,142 @@
+#include "mdem/boundaries.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mdem {
+
+void WallContacts::rebuild(const Particles& p, const std::vector<WallSpec>& walls, double skin) {
+  std::vector<Entry> next;
+  for (std::uint32_t w = 0; w < walls.size(); ++w) {
+    const WallSpec& ws = walls[w];
+    std::vector<Entry> on_wall;
+    for (std::uint32_t k = 0; k < p.size(); ++k) {
+      if (!(ws.groups & (1u << p.group[k]))) continue;
+      if (ws.wall.gap(p.x[k], p.y[k], p.radius[k]) < skin)
+        on_wall.push_back(Entry{w, k, p.id[k], {}, {}, -ws.wall.nx, -ws.wall.ny, 0.0});
+    }
+    std::sort(on_wall.begin(), on_wall.end(), [](const Entry& a, const Entry& b) { return a.id < b.id; });
+    next.insert(next.end(), on_wall.begin(), on_wall.end());
+  }
+  // carry history: both sequences are ordered by (wall, id)
+  std::size_t a = 0;
+  for (Entry& e : next) {
+    while (a < entries.size() &&
+           (entries[a].wall < e.wall || (entries[a].wall == e.wall && entries[a].id < e.id)))
+      ++a;
+    if (a < entries.size() && entries[a].wall == e.wall && entries[a].id == e.id)
+      e.history = entries[a].history;
+  }
+  entries.swap(next);
+}
+
+void WallContacts::apply(Particles& p, const std::vector<WallSpec>& walls, double dt) {
+  for (Entry& e : entries) {
+    const WallSpec& ws = walls[e.wall];
+    const std::uint32_t k = e.particle;
+    const ContactGeometry g = disc_wall_geometry(ws.wall, p.x[k], p.y[k], p.vx[k], p.vy[k], p.omega[k],
+                                                 p.radius[k], 1.0 / p.inv_mass[k]);
+    e.delta = g.delta;
+    e.result = dispatch_variant(variant_for(ws.law), [&]<LawVariant V>() {
+      return contact_law<V>(ws.law, g, e.history, dt);
+    });
+    const double tx = -g.ny, ty = g.nx;
+    // the disc is body i: it receives -(N n + T t)
+    p.fx[k] -= e.result.fn * g.nx + e.result.ft * tx;
+    p.fy[k] -= e.result.fn * g.ny + e.result.ft * ty;
+    p.torque[k] += e.result.torque_i;
+  }
+}
+
+double WallContacts::wall_load(std::uint32_t w) const {
+  double f = 0.0;
+  for (const Entry& e : entries)
+    if (e.wall == w) f += e.result.fn;
+  return f;
+}
+
+std::size_t WallContacts::touching(std::uint32_t w) const {
+  std::size_t n = 0;
+  for (const Entry& e : entries)
+    if (e.wall == w && e.result.touching) ++n;
+  return n;
+}
+
+namespace {
+struct Link {
+  double ux, uy, force;  // unit vector from a to b, link force (tension positive), N
+};
+Link link_between(const Particles& p, std::uint32_t a, std::uint32_t b, double rest, double k_link,
+                  double zeta) {
+  const double dx = p.x[b] - p.x[a], dy = p.y[b] - p.y[a];
+  const double len = std::sqrt(dx * dx + dy * dy);
+  const double ux = dx / len, uy = dy / len;
+  const double rate = (p.vx[b] - p.vx[a]) * ux + (p.vy[b] - p.vy[a]) * uy;  // m/s, lengthening
+  const double ma = 1.0 / p.inv_mass[a], mb = 1.0 / p.inv_mass[b];
+  const double c = 2.0 * zeta * std::sqrt(ma * mb / (ma + mb) * k_link);
+  return {ux, uy, k_link * (len - rest) + c * rate};
+}
+}  // namespace
+
+void MembraneChain::apply(Particles& p) const {
+  const std::size_t n = ids.size();
+  if (n < 2) return;
+  const std::size_t nlinks = closed ? n : n - 1;
+  for (std::size_t k = 0; k < nlinks; ++k) {
+    const std::uint32_t a = p.index_of[ids[k]], b = p.index_of[ids[(k + 1) % n]];
+    const Link l = link_between(p, a, b, rest[k], k_link, damping_ratio);
+    p.fx[a] += l.force * l.ux;
+    p.fy[a] += l.force * l.uy;
+    p.fx[b] -= l.force * l.ux;
+    p.fy[b] -= l.force * l.uy;
+  }
+  if (pressure == 0.0) return;
+  const double s = 0.5 * pressure * thickness * static_cast<double>(inside);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t self = p.index_of[ids[k]];
+    std::uint32_t prev = self, next = self;
+    if (k > 0 || closed) prev = p.index_of[ids[(k + n - 1) % n]];
+    if (k + 1 < n || closed) next = p.index_of[ids[(k + 1) % n]];
+    const double cx = p.x[next] - p.x[prev], cy = p.y[next] - p.y[prev];
+    // inside = +1: rotate the chord by -90 deg, (cx, cy) -> (cy, -cx)
+    p.fx[self] += s * cy;
+    p.fy[self] -= s * cx;
+  }
+}
+
+void MembraneChain::reset_rest_lengths(const Particles& p) {
+  const std::size_t n = ids.size();
+  rest.assign(closed ? n : (n > 0 ? n - 1 : 0), 0.0);
+  for (std::size_t k = 0; k < rest.size(); ++k) {
+    const std::uint32_t a = p.index_of[ids[k]], b = p.index_of[ids[(k + 1) % n]];
+    rest[k] = std::hypot(p.x[b] - p.x[a], p.y[b] - p.y[a]);
+  }
+}
+
+double MembraneChain::link_force(const Particles& p, std::size_t k) const {
+  const std::uint32_t a = p.index_of[ids[k]], b = p.index_of[ids[(k + 1) % ids.size()]];
+  return link_between(p, a, b, rest[k], k_link, damping_ratio).force;
+}
+
+double MembraneChain::length(const Particles& p) const {
+  double len = 0.0;
+  const std::size_t n = ids.size();
+  const std::size_t nlinks = closed ? n : (n > 0 ? n - 1 : 0);
+  for (std::size_t k = 0; k < nlinks; ++k) {
+    const std::uint32_t a = p.index_of[ids[k]], b = p.index_of[ids[(k + 1) % n]];
+    len += std::hypot(p.x[b] - p.x[a], p.y[b] - p.y[a]);
+  }
+  return len;
+}
+
+double polygon_area(const std::vector<double>& xs, const std::vector<double>& ys) {
+  double a = 0.0;
+  const std::size_t n = xs.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t l = (k + 1) % n;
+    a += xs[k] * ys[l] - xs[l] * ys[k];
+  }
+  return 0.5 * a;
+}
+
+}  // namespace mdem

@@ -1,0 +1,112 @@
+#include "mdem/cell_list.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace mdem {
+
+void CellList::build(const Particles& p, double min_cell) {
+  const std::size_t n = p.size();
+  double xmin = std::numeric_limits<double>::max(), ymin = xmin;
+  double xmax = std::numeric_limits<double>::lowest(), ymax = xmax;
+  for (std::size_t k = 0; k < n; ++k) {
+    xmin = std::min(xmin, p.x[k]);
+    xmax = std::max(xmax, p.x[k]);
+    ymin = std::min(ymin, p.y[k]);
+    ymax = std::max(ymax, p.y[k]);
+  }
+  if (n == 0) xmin = xmax = ymin = ymax = 0.0;
+  if (!(min_cell > 0.0) || !std::isfinite(xmax - xmin) || !std::isfinite(ymax - ymin))
+    throw std::runtime_error("cell list: non-finite particle positions or cell size");
+  cell = min_cell;
+  x0 = xmin;
+  y0 = ymin;
+  const double span_limit = 1.0e7;  // cells per axis: a guard against runaway discs
+  const double cx = std::floor((xmax - xmin) / cell) + 1, cy = std::floor((ymax - ymin) / cell) + 1;
+  if (cx * cy > span_limit)
+    throw std::runtime_error("cell list: the discs spread over too many cells (a disc escaped?)");
+  nx = static_cast<int>(cx);
+  ny = static_cast<int>(cy);
+  const std::size_t ncell = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+  cell_start.assign(ncell + 1, 0);
+  std::vector<std::uint32_t> cell_of(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto c = static_cast<std::uint32_t>(cell_y(p.y[k]) * nx + cell_x(p.x[k]));
+    cell_of[k] = c;
+    ++cell_start[c + 1];
+  }
+  for (std::size_t c = 0; c < ncell; ++c) cell_start[c + 1] += cell_start[c];
+  sorted.resize(n);
+  std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+  for (std::size_t k = 0; k < n; ++k) sorted[fill[cell_of[k]]++] = static_cast<std::uint32_t>(k);
+}
+
+int CellList::cell_x(double x) const {
+  return std::clamp(static_cast<int>((x - x0) / cell), 0, nx - 1);
+}
+int CellList::cell_y(double y) const {
+  return std::clamp(static_cast<int>((y - y0) / cell), 0, ny - 1);
+}
+
+namespace {
+inline void test_pair(const Particles& p, std::uint32_t a, std::uint32_t b, double skin,
+                      std::vector<PairIndex>& out) {
+  const double dx = p.x[b] - p.x[a], dy = p.y[b] - p.y[a];
+  const double reach = p.radius[a] + p.radius[b] + skin;
+  if (dx * dx + dy * dy < reach * reach) {
+    if (p.id[a] < p.id[b]) out.push_back({a, b});
+    else out.push_back({b, a});
+  }
+}
+}  // namespace
+
+std::vector<PairIndex> candidate_pairs(const Particles& p, const CellList& cl, double skin) {
+  const int ncell = cl.nx * cl.ny;
+  const int nthreads = omp_get_max_threads();
+  std::vector<std::vector<PairIndex>> parts(static_cast<std::size_t>(nthreads));
+#pragma omp parallel num_threads(nthreads)
+  {
+    auto& out = parts[static_cast<std::size_t>(omp_get_thread_num())];
+    out.reserve(static_cast<std::size_t>(3 * p.size() / static_cast<std::size_t>(nthreads) + 16));
+    // static schedule: thread t gets a contiguous block of cells, so the concatenation below is
+    // the serial order for any thread count.
+#pragma omp for schedule(static)
+    for (int c = 0; c < ncell; ++c) {
+      const int cx = c % cl.nx, cy = c / cl.nx;
+      const std::uint32_t b0 = cl.cell_start[static_cast<std::size_t>(c)];
+      const std::uint32_t b1 = cl.cell_start[static_cast<std::size_t>(c) + 1];
+      for (std::uint32_t s = b0; s < b1; ++s) {
+        const std::uint32_t a = cl.sorted[s];
+        for (std::uint32_t u = s + 1; u < b1; ++u) test_pair(p, a, cl.sorted[u], skin, out);
+        // half stencil: east, and the three cells of the row above
+        static constexpr int off[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+        for (const auto& o : off) {
+          const int ex = cx + o[0], ey = cy + o[1];
+          if (ex < 0 || ex >= cl.nx || ey >= cl.ny) continue;
+          const auto e = static_cast<std::size_t>(ey * cl.nx + ex);
+          for (std::uint32_t u = cl.cell_start[e]; u < cl.cell_start[e + 1]; ++u)
+            test_pair(p, a, cl.sorted[u], skin, out);
+        }
+      }
+    }
+  }
+  std::vector<PairIndex> all;
+  std::size_t total = 0;
+  for (const auto& v : parts) total += v.size();
+  all.reserve(total);
+  for (const auto& v : parts) all.insert(all.end(), v.begin(), v.end());
+  return all;
+}
+
+std::vector<PairIndex> candidate_pairs_brute_force(const Particles& p, double skin) {
+  std::vector<PairIndex> out;
+  for (std::uint32_t a = 0; a < p.size(); ++a)
+    for (std::uint32_t b = a + 1; b < p.size(); ++b) test_pair(p, a, b, skin, out);
+  return out;
+}
+
+}  // namespace mdem

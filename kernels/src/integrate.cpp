@@ -1,0 +1,67 @@
+#include "mdem/integrate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace mdem {
+
+namespace {
+template <bool Damped>
+void leapfrog_impl(Particles& p, double dt, double gamma) {
+  const auto n = static_cast<std::ptrdiff_t>(p.size());
+  double* __restrict x = p.x.data();
+  double* __restrict y = p.y.data();
+  double* __restrict vx = p.vx.data();
+  double* __restrict vy = p.vy.data();
+  double* __restrict w = p.omega.data();
+  double* __restrict th = p.theta.data();
+  const double* __restrict fx = p.fx.data();
+  const double* __restrict fy = p.fy.data();
+  const double* __restrict tq = p.torque.data();
+  const double* __restrict im = p.inv_mass.data();
+  const double* __restrict ii = p.inv_inertia.data();
+#pragma omp parallel for simd schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    double ax = fx[k], ay = fy[k], at = tq[k];
+    if constexpr (Damped) {
+      ax -= gamma * std::abs(ax) * (vx[k] > 0 ? 1.0 : (vx[k] < 0 ? -1.0 : 0.0));
+      ay -= gamma * std::abs(ay) * (vy[k] > 0 ? 1.0 : (vy[k] < 0 ? -1.0 : 0.0));
+      at -= gamma * std::abs(at) * (w[k] > 0 ? 1.0 : (w[k] < 0 ? -1.0 : 0.0));
+    }
+    vx[k] += dt * ax * im[k];
+    vy[k] += dt * ay * im[k];
+    w[k] += dt * at * ii[k];
+    x[k] += dt * vx[k];
+    y[k] += dt * vy[k];
+    th[k] += dt * w[k];
+  }
+}
+}  // namespace
+
+void leapfrog(Particles& p, double dt, double local_damping) {
+  if (local_damping > 0.0) leapfrog_impl<true>(p, dt, local_damping);
+  else leapfrog_impl<false>(p, dt, 0.0);
+}
+
+double critical_time_step(const ContactParams& c, double m_min, double inertia_min, double r_min,
+                          bool rolling, int coordination) {
+  const double z2 = 2.0 * std::max(coordination, 1);
+  const double t_trans = 2.0 * std::sqrt(m_min / (z2 * c.kn));
+  const double k_rot = (rolling ? c.kr : 0.0) + c.ks * r_min * r_min;
+  const double t_rot = k_rot > 0 ? 2.0 * std::sqrt(inertia_min / (z2 * k_rot))
+                                 : std::numeric_limits<double>::infinity();
+  return std::min(t_trans, t_rot);
+}
+
+double critical_time_step(const ContactParams& c, const Particles& p, bool rolling, int coordination) {
+  double m_min = std::numeric_limits<double>::infinity(), i_min = m_min, r_min = m_min;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (p.inv_mass[k] > 0) m_min = std::min(m_min, 1.0 / p.inv_mass[k]);
+    if (p.inv_inertia[k] > 0) i_min = std::min(i_min, 1.0 / p.inv_inertia[k]);
+    r_min = std::min(r_min, p.radius[k]);
+  }
+  return critical_time_step(c, m_min, i_min, r_min, rolling, coordination);
+}
+
+}  // namespace mdem

@@ -1,0 +1,124 @@
+#include "mdem/system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "mdem/integrate.hpp"
+
+namespace mdem {
+
+void System::rebuild() {
+  Particles& p = particles;
+  double r_max = 0.0;
+  for (double r : p.radius) r_max = std::max(r_max, r);
+  const double cell = 2.0 * r_max + params.skin;
+  cells_.build(p, cell);
+  if (params.reorder) {
+    p.permute(cells_.sorted);
+    std::iota(cells_.sorted.begin(), cells_.sorted.end(), 0u);
+  }
+  const auto pairs = candidate_pairs(p, cells_, params.skin);
+  contacts.rebuild(p, pairs);
+  wall_contacts.rebuild(p, walls, params.skin);
+  x_build_.assign(p.x.begin(), p.x.end());
+  y_build_.assign(p.y.begin(), p.y.end());
+  wall_x_build_.resize(walls.size());
+  wall_y_build_.resize(walls.size());
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    wall_x_build_[w] = walls[w].wall.px;
+    wall_y_build_[w] = walls[w].wall.py;
+  }
+  stale_ = false;
+  ++rebuilds;
+}
+
+bool System::needs_rebuild() const {
+  if (stale_ || x_build_.size() != particles.size()) return true;
+  const auto n = static_cast<std::ptrdiff_t>(particles.size());
+  const double* x = particles.x.data();
+  const double* y = particles.y.data();
+  const double* xb = x_build_.data();
+  const double* yb = y_build_.data();
+  double d2 = 0.0;
+#pragma omp parallel for simd reduction(max : d2) schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const double dx = x[k] - xb[k], dy = y[k] - yb[k];
+    d2 = std::max(d2, dx * dx + dy * dy);
+  }
+  const double d_disc = std::sqrt(d2);
+  double d_wall = 0.0;
+  for (std::size_t w = 0; w < walls.size(); ++w)
+    d_wall = std::max(d_wall, std::hypot(walls[w].wall.px - wall_x_build_[w],
+                                         walls[w].wall.py - wall_y_build_[w]));
+  // a pair closes its gap by at most 2 d_disc, a disc and a wall by d_disc + d_wall
+  return 2.0 * d_disc > params.skin || d_disc + d_wall > params.skin;
+}
+
+void System::compute_forces() {
+  if (needs_rebuild()) rebuild();
+  const double dt = params.dt;
+  pair_forces(params.specimen, variant_for(params.specimen), particles, contacts, 0,
+              contacts.n_specimen, dt, params.kernel);
+  pair_forces(params.boundary, variant_for(params.boundary), particles, contacts,
+              contacts.n_specimen, contacts.size(), dt, params.kernel);
+  gather_forces(particles, contacts);
+  wall_contacts.apply(particles, walls, dt);
+  for (const MembraneChain& m : membranes) m.apply(particles);
+
+  // the load the membrane end discs pass to the walls they are tied to
+  end_load_.assign(walls.size(), 0.0);
+  for (const MembraneChain& m : membranes) {
+    if (m.ids.empty()) continue;
+    const std::pair<int, std::uint32_t> ends[2] = {{m.wall_first, m.ids.front()},
+                                                   {m.wall_last, m.ids.back()}};
+    for (const auto& [w, id] : ends) {
+      if (w < 0) continue;
+      const std::uint32_t k = particles.index_of[id];
+      const Wall& wall = walls[static_cast<std::size_t>(w)].wall;
+      end_load_[static_cast<std::size_t>(w)] -= particles.fx[k] * wall.nx + particles.fy[k] * wall.ny;
+    }
+  }
+}
+
+void System::apply_end_constraints() {
+  for (const MembraneChain& m : membranes) {
+    if (m.ids.empty()) continue;
+    const std::pair<int, std::uint32_t> ends[2] = {{m.wall_first, m.ids.front()},
+                                                   {m.wall_last, m.ids.back()}};
+    for (const auto& [w, id] : ends) {
+      if (w < 0) continue;
+      const std::uint32_t k = particles.index_of[id];
+      const Wall& wall = walls[static_cast<std::size_t>(w)].wall;
+      particles.vy[k] = wall.vy;
+      particles.y[k] = wall.py;
+    }
+  }
+}
+
+void System::integrate() {
+  leapfrog(particles, params.dt, params.local_damping);
+  for (WallSpec& ws : walls) {
+    ws.wall.px += params.dt * ws.wall.vx;
+    ws.wall.py += params.dt * ws.wall.vy;
+  }
+  apply_end_constraints();
+  ++cycle;
+}
+
+double System::membrane_wall_load(std::uint32_t w) const {
+  return w < end_load_.size() ? end_load_[w] : 0.0;
+}
+
+double System::kinetic_energy(int group) const {
+  const Particles& p = particles;
+  double e = 0.0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (group >= 0 && p.group[k] != group) continue;
+    if (p.inv_mass[k] > 0) e += 0.5 * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k]) / p.inv_mass[k];
+    if (p.inv_inertia[k] > 0) e += 0.5 * p.omega[k] * p.omega[k] / p.inv_inertia[k];
+  }
+  return e;
+}
+
+}  // namespace mdem

@@ -1,0 +1,1 @@
+add_library(mdem_viz INTERFACE)
