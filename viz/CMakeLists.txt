@@ -1,1 +1,1 @@
-add_library(mdem_viz INTERFACE)
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)

@@ -1,0 +1,133 @@
+// The scene: every parameter of a run, with its unit and default. The defaults are the paper's
+// alpha = 5 biaxial test (Iwashita & Oda 1998, Table 1); scenes/ holds the three paper scenes.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace mdem {
+
+struct Scene {
+  struct Specimen {
+    std::int64_t count = 15840;                     // -, inner discs
+    std::vector<double> radii = {0.004, 0.005, 0.006};   // m
+    std::vector<double> fractions = {1.0, 1.0, 1.0};     // -, relative numbers of each radius
+    double density = 2600.0;                        // kg/m^3
+    std::int64_t seed = 1;                          // -, generation seed
+    double width = 0.85;                            // m, loading frame
+    double height = 1.85;                           // m, loading frame
+    std::string file;                               // CSV x,y,r[,vx,vy,omega] (SI); empty: generate
+    std::string boundaries = "biaxial";             // "biaxial" | "box" | "none"
+  } specimen;
+
+  struct Contact {
+    double kn = 1.0e8;               // N/m
+    double ks = 1.0e7;               // N/m
+    double kr = 7.0e2;               // N m/rad
+    double damping_ratio = 0.05;     // -, fraction of critical (normal and shear dashpots)
+    double eta_r = 1.0e-2;           // N m s/rad, rolling dashpot
+    double mu = 0.49;                // -
+    double cohesion = 0.0;           // N
+    double alpha = 5.0;              // -, rolling resistance coefficient
+    double moment_cohesion = 0.0;    // N m
+    std::string rolling_lever = "mean_radius";  // "mean_radius" | "min_radius" | "contact_width"
+  } contact;
+
+  struct WallLaw {
+    double mu = 0.36;     // -, platen friction
+    double alpha = 0.0;   // -, rolling resistance at the platens (B = r)
+  } wall;
+
+  struct Membrane {
+    double radius = 0.008;         // m, chain disc radius
+    double density = 2600.0;       // kg/m^3
+    double k_link = 1.0e6;         // N/m, link stiffness
+    double damping_ratio = 0.05;   // -, link dashpot
+  } membrane;
+
+  struct Loading {
+    double confining_pressure = 1.32e5;  // Pa, p0
+    std::int64_t cycles = 300000;        // -, compression cycles to the final axial strain
+    double axial_strain = 0.055;         // -, final eps11
+    std::string mode = "constant_rate";  // "constant_rate"
+  } loading;
+
+  struct Preparation {
+    double friction = 0.0;            // -, inter-particle friction while the specimen is compacted
+    double local_damping = 0.7;       // -, Cundall local damping while preparing (off in compression)
+    double initial_scale = 0.8;       // -, radii start at this fraction of their size, then grow
+    std::int64_t growth_cycles = 20000;     // -, cycles of radius growth
+    std::int64_t max_cycles = 400000;       // -, consolidation gives up after this many
+    std::int64_t check_every = 500;         // -, cycles between equilibrium checks
+    double stress_tolerance = 1.0e-3;       // -, |sigma - p0|/p0 for sigma11, sigma22, platens
+    double unbalanced_tolerance = 1.0e-3;   // -, mean unbalanced force / mean contact force
+    std::int64_t stable_checks = 5;         // -, consecutive checks that must pass
+  } preparation;
+
+  struct Time {
+    double dt = 1.0e-5;                 // s
+    bool allow_unstable = false;        // run even when dt exceeds the critical step
+    std::int64_t critical_coordination = 4;  // -, contacts per disc assumed in the critical step
+  } time;
+
+  struct Neighbour {
+    double skin = 1.0e-3;  // m, candidate-pair skin
+    bool reorder = true;   // sort the particle arrays into cell order at each rebuild
+  } neighbour;
+
+  struct Tracers {
+    double spacing = 0.1;   // m, grid line spacing in the reference assembly
+    double half_width = 0.005;  // m, a disc is a tracer when its centre is this close to a line
+  } tracers;
+
+  struct Output {
+    std::int64_t record_every = 1000;  // -, cycles between history rows
+    std::int64_t every = 0;            // -, cycles between extra snapshots (0: stages only)
+    std::vector<double> stages = {0.0, 0.011, 0.022, 0.033, 0.044, 0.055};  // -, eps11 of snapshots
+    bool contacts = true;              // write the contacts VTU with every snapshot
+  } output;
+
+  struct Run {
+    std::int64_t threads = 0;          // -, OpenMP threads (0: all cores)
+    std::string kernel = "fast";       // "fast" | "reference"
+    std::string cache = "";            // folder of cached reference assemblies ("" : <out>/../.mdem-cache)
+  } run;
+};
+
+/// A bad scene: the key (dotted, e.g. "contact.alpha") or "" and, where known, line and column.
+class SceneError : public std::runtime_error {
+ public:
+  SceneError(std::string key, const std::string& what, int line = 0, int column = 0)
+      : std::runtime_error(what), key_(std::move(key)), line_(line), column_(column) {}
+  [[nodiscard]] const std::string& key() const { return key_; }
+  [[nodiscard]] int line() const { return line_; }
+  [[nodiscard]] int column() const { return column_; }
+
+ private:
+  std::string key_;
+  int line_, column_;
+};
+
+/// Parses TOML text (source_name for messages) onto the defaults, then applies the overrides
+/// ("key=value", the value in TOML syntax, e.g. "contact.alpha=1"), then validates. Throws
+/// SceneError for syntax errors, unknown keys (naming the closest valid key), wrong types and
+/// out-of-range values.
+Scene parse_scene(const std::string& toml_text, const std::string& source_name,
+                  const std::vector<std::string>& overrides = {});
+
+/// Reads and parses a scene file (an empty path: the defaults).
+Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+
+/// Throws SceneError if a value is out of range or inconsistent.
+void validate(const Scene& s);
+
+/// The scene as TOML, every key present, with its unit in a comment.
+std::string to_toml(const Scene& s);
+
+/// Every valid dotted key.
+std::vector<std::string> scene_keys();
+
+}  // namespace mdem
