@@ -30,6 +30,7 @@ void System::rebuild() {
     wall_y_build_[w] = walls[w].wall.py;
   }
   stale_ = false;
+  growth_since_build_ = 0.0;
   ++rebuilds;
 }
 
@@ -46,12 +47,13 @@ bool System::needs_rebuild() const {
     const double dx = x[k] - xb[k], dy = y[k] - yb[k];
     d2 = std::max(d2, dx * dx + dy * dy);
   }
-  const double d_disc = std::sqrt(d2);
+  const double d_disc = std::sqrt(d2) + growth_since_build_;
   double d_wall = 0.0;
   for (std::size_t w = 0; w < walls.size(); ++w)
     d_wall = std::max(d_wall, std::hypot(walls[w].wall.px - wall_x_build_[w],
                                          walls[w].wall.py - wall_y_build_[w]));
-  // a pair closes its gap by at most 2 d_disc, a disc and a wall by d_disc + d_wall
+  // a pair closes its gap by at most 2 d_disc, a disc and a wall by d_disc + d_wall (d_disc
+  // includes any radius growth)
   return 2.0 * d_disc > params.skin || d_disc + d_wall > params.skin;
 }
 

@@ -38,6 +38,9 @@ class System {
 
   /// Force the next compute_forces() to rebuild the candidate pairs (after editing the system).
   void invalidate() { stale_ = true; }
+  /// Tell the system that radii grew by up to dr (m) since the last call (radius-growth
+  /// preparation): the growth uses up skin like a displacement does.
+  void note_radius_growth(double dr) { growth_since_build_ += dr; }
 
   /// Rebuild if needed, then all forces and torques of the current state.
   void compute_forces();
@@ -63,6 +66,7 @@ class System {
   void apply_end_constraints();
 
   bool stale_ = true;
+  double growth_since_build_ = 0.0;  // m
   CellList cells_;
   aligned_vector<double> x_build_, y_build_;
   std::vector<double> wall_x_build_, wall_y_build_;
