@@ -1,0 +1,55 @@
+// Helpers shared by the benchmark families: the prepared input, thread control and counters.
+#pragma once
+
+#include <benchmark/benchmark.h>
+#include <omp.h>
+
+#include <string>
+
+#include "packing.hpp"
+
+namespace mdem::bench {
+
+/// The prepared packing, or nullptr after state.SkipWithError (the packing file is missing).
+inline const Prepared* prepared_or_skip(benchmark::State& state) {
+  std::string error;
+  const Prepared* p = prepared(error);
+  if (!p) state.SkipWithError(("mdem packing not available: " + error).c_str());
+  return p;
+}
+
+inline const Packing* packing_or_skip(benchmark::State& state) {
+  std::string error;
+  const Packing* p = packing(error);
+  if (!p) state.SkipWithError(("mdem packing not available: " + error).c_str());
+  return p;
+}
+
+/// Sets the OpenMP thread count for this benchmark and records it as a counter.
+inline void use_threads(benchmark::State& state, int threads) {
+  omp_set_num_threads(threads);
+  state.counters["threads"] = threads;
+}
+
+/// Rate (per second) of `n` items done per iteration.
+inline benchmark::Counter per_second(double n) {
+  return benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate);
+}
+/// Seconds per item for `n` items per iteration (printed as e.g. "12.3n": 12.3 ns).
+inline benchmark::Counter seconds_per(double n) {
+  return benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate |
+                                   benchmark::Counter::kInvert);
+}
+
+/// The counters of a contact-wise pass: candidate pairs and touching contacts per second and the
+/// time per pair and per touching contact; discs per second (disc-cycles/s for one pass a cycle).
+inline void contact_counters(benchmark::State& state, const Prepared& prep) {
+  const auto pairs = static_cast<double>(prep.contacts.size());
+  const auto touch = static_cast<double>(prep.touching);
+  state.counters["pairs/s"] = per_second(pairs);
+  state.counters["s/pair"] = seconds_per(pairs);
+  state.counters["s/touch"] = seconds_per(touch);
+  state.counters["discs/s"] = per_second(static_cast<double>(prep.particles.size()));
+}
+
+}  // namespace mdem::bench

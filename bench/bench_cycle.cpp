@@ -1,0 +1,104 @@
+// Family (e): one full System cycle (System::step, no walls, no membranes) on the packing:
+// neighbour check (and a rebuild when a disc moved more than half the skin), contact-wise force
+// pass, gather, leapfrog.
+//
+// The packing is in equilibrium under ~1.3e5 Pa only with its periodic images. Taken as it is,
+// with nothing at its edges, it decompresses: an unloading wave runs in from the edges at the
+// sound speed (~200 m/s, i.e. ~2 mm a cycle) and within 1000 cycles almost every contact opens
+// (measured: 28.7k touching contacts at the start, a few hundred at the end). So two setups:
+//   frame 0  free: the discs as they are (the state changes while it is timed; not comparable)
+//   frame 1  held frame: the discs within 2 r_max + skin of the LAMMPS box edges (those that had
+//            periodic partners) are put back at their initial position, at rest, after every
+//            step. The interior then keeps the LAMMPS static state, like LAMMPS's timed run.
+//            The restore (~700 discs, a few us) is inside the timed region.
+// Each repetition starts again from the packing and runs a fixed number of cycles, so that every
+// repetition does the same work. Counters: disc-cycles/s, time per candidate pair and cycle,
+// touching contacts at the end, and rebuilds per cycle (LAMMPS: 6 in 5000 static steps).
+#include <algorithm>
+
+#include "bench_common.hpp"
+#include "mdem/system.hpp"
+
+namespace mdem::bench {
+namespace {
+
+constexpr int warmup_cycles = 10;   // the first does the initial build
+constexpr int timed_cycles = 1000;  // per repetition
+
+struct Frame {
+  std::vector<std::uint32_t> ids;
+  std::vector<double> x, y;  // m
+  void restore(Particles& p) const {
+    for (std::size_t f = 0; f < ids.size(); ++f) {
+      const std::uint32_t k = p.index_of[ids[f]];
+      p.x[k] = x[f];
+      p.y[k] = y[f];
+      p.vx[k] = 0.0;
+      p.vy[k] = 0.0;
+      p.omega[k] = 0.0;
+    }
+  }
+};
+
+Frame edge_frame(const Packing& pk, double skin) {
+  const Particles& p = pk.particles;
+  const double r_max = *std::max_element(p.radius.begin(), p.radius.end());
+  const double band = 2.0 * r_max + skin;  // m
+  Frame f;
+  for (std::uint32_t k = 0; k < p.size(); ++k) {
+    const bool edge = p.x[k] - pk.xlo < band || pk.xhi - p.x[k] < band || p.y[k] - pk.ylo < band ||
+                      pk.yhi - p.y[k] < band;
+    if (!edge) continue;
+    f.ids.push_back(p.id[k]);
+    f.x.push_back(p.x[k]);
+    f.y.push_back(p.y[k]);
+  }
+  return f;
+}
+
+// arg 0 alpha (-), arg 1 kernel (0 reference, 1 fast), arg 2 threads, arg 3 frame (0 free, 1 held)
+void BM_system_step(benchmark::State& state) {
+  const Packing* pk = packing_or_skip(state);
+  if (!pk) return;
+  const double alpha = static_cast<double>(state.range(0));
+  const Kernel kernel = state.range(1) ? Kernel::fast : Kernel::reference;
+  use_threads(state, static_cast<int>(state.range(2)));
+  const bool held = state.range(3) != 0;
+  System sys;
+  sys.particles = pk->particles;
+  sys.params = table1_system(alpha, kernel);
+  const Frame frame = held ? edge_frame(*pk, sys.params.skin) : Frame{};
+  if (held) frame.restore(sys.particles);
+  sys.invalidate();
+  for (int k = 0; k < warmup_cycles; ++k) {
+    sys.step();
+    frame.restore(sys.particles);
+  }
+  const std::uint64_t rebuilds0 = sys.rebuilds;
+  for (auto _ : state) {
+    sys.step();
+    frame.restore(sys.particles);
+    benchmark::ClobberMemory();
+  }
+  const auto n_disc = static_cast<double>(sys.particles.size());
+  const auto n_pair = static_cast<double>(sys.contacts.size());
+  state.counters["discs/s"] = per_second(n_disc);  // disc-cycles per second
+  state.counters["s/pair"] = seconds_per(n_pair);
+  state.counters["pairs"] = n_pair;
+  state.counters["touching"] =
+      static_cast<double>(sys.contacts.touching_count(0, sys.contacts.size()));
+  state.counters["held"] = static_cast<double>(frame.ids.size());
+  state.counters["rebuilds/cycle"] = benchmark::Counter(
+      static_cast<double>(sys.rebuilds - rebuilds0), benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_system_step)
+    ->ArgNames({"alpha", "fast", "threads", "frame"})
+    ->Args({5, 0, 1, 1})
+    ->ArgsProduct({{0, 5}, {1}, {1, 2}, {1}})
+    ->ArgsProduct({{5}, {1}, {1, 2}, {0}})
+    ->Iterations(timed_cycles)
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace mdem::bench

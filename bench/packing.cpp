@@ -1,0 +1,189 @@
+#include "packing.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+#include <unordered_map>
+
+#ifndef MDEM_SOURCE_DIR
+#error "MDEM_SOURCE_DIR must be defined (the bench CMakeLists passes the source tree)"
+#endif
+
+namespace mdem::bench {
+
+ContactParams table1_law(double alpha) {
+  ContactParams c;
+  c.kn = 1.0e8;             // N/m
+  c.ks = 1.0e7;             // N/m
+  c.kr = 7.0e2;             // N m/rad
+  c.damping_ratio = 0.05;   // -
+  c.eta_r = 1.0e-2;         // N m s/rad
+  c.mu = 0.49;              // -
+  c.cohesion = 0.0;         // N
+  c.alpha = alpha;          // -
+  c.moment_cohesion = 0.0;  // N m
+  return c;
+}
+
+SystemParams table1_system(double alpha, Kernel kernel) {
+  SystemParams s;
+  s.specimen = table1_law(alpha);
+  s.boundary = table1_law(alpha);  // no membranes here: every pair is a specimen pair
+  s.dt = 1.0e-5;                   // s
+  s.skin = 1.0e-3;                 // m
+  s.local_damping = 0.0;
+  s.kernel = kernel;
+  s.reorder = true;
+  return s;
+}
+
+std::string packing_path() {
+  if (const char* env = std::getenv("MDEM_PACKING"); env && *env) return env;
+  // the main tree sits in <work>/main, shared/ beside it in <work>/shared
+  return std::string(MDEM_SOURCE_DIR) + "/../shared/peers/lammps/packing.data";
+}
+
+namespace {
+
+struct Row {
+  double diameter, x, y;
+  double vx = 0, vy = 0, wz = 0;
+};
+
+// Reads the LAMMPS data file (atom_style sphere): header, "Atoms # sphere" with
+// `id type diameter density x y z ix iy iz`, optional "Velocities" with `id vx vy vz wx wy wz`.
+bool read_lammps(const std::string& path, Packing& out, std::string& error) {
+  std::ifstream in(path);
+  if (!in) {
+    error = "cannot open the packing file '" + path +
+            "' (set MDEM_PACKING to the LAMMPS packing.data of shared/peers/lammps)";
+    return false;
+  }
+  std::size_t natoms = 0;
+  std::unordered_map<long, Row> rows;
+  std::vector<long> ids;
+  std::string line;
+  enum { header, atoms, velocities, other } section = header;
+  while (std::getline(in, line)) {
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos) continue;
+    std::istringstream ls(line);
+    if (section == header) {
+      if (line.find("atoms") != std::string::npos && line.find("types") == std::string::npos) {
+        ls >> natoms;
+        continue;
+      }
+      if (line.find("xlo xhi") != std::string::npos) { ls >> out.xlo >> out.xhi; continue; }
+      if (line.find("ylo yhi") != std::string::npos) { ls >> out.ylo >> out.yhi; continue; }
+    }
+    if (std::isalpha(static_cast<unsigned char>(line[first]))) {  // a section keyword
+      if (line.compare(first, 5, "Atoms") == 0) {
+        if (line.find("sphere") == std::string::npos) {
+          error = path + ": expected 'Atoms # sphere', found '" + line + "'";
+          return false;
+        }
+        section = atoms;
+      } else if (line.compare(first, 10, "Velocities") == 0) {
+        section = velocities;
+      } else if (section != header) {
+        section = other;
+      }
+      continue;
+    }
+    if (section == atoms) {
+      long id = 0;
+      int type = 0;
+      double dia = 0, dens = 0, x = 0, y = 0;
+      if (!(ls >> id >> type >> dia >> dens >> x >> y)) {
+        error = path + ": bad Atoms line '" + line + "'";
+        return false;
+      }
+      rows[id] = Row{dia, x, y};  // the file's density column is LAMMPS's; mdem uses rho = 2600
+      ids.push_back(id);
+    } else if (section == velocities) {
+      long id = 0;
+      double vx = 0, vy = 0, vz = 0, wx = 0, wy = 0, wz = 0;
+      if (!(ls >> id >> vx >> vy >> vz >> wx >> wy >> wz)) {
+        error = path + ": bad Velocities line '" + line + "'";
+        return false;
+      }
+      if (auto it = rows.find(id); it != rows.end()) {
+        it->second.vx = vx;
+        it->second.vy = vy;
+        it->second.wz = wz;
+      }
+    }
+  }
+  if (ids.empty() || ids.size() != natoms) {
+    error = path + ": read " + std::to_string(ids.size()) + " atoms, header says " +
+            std::to_string(natoms);
+    return false;
+  }
+  std::sort(ids.begin(), ids.end());
+  Particles& p = out.particles;
+  for (const long id : ids) {
+    const Row& r = rows[id];
+    const std::uint32_t k = p.add(r.x, r.y, 0.5 * r.diameter, packing_density);
+    p.vx[k] = r.vx;
+    p.vy[k] = r.vy;
+    p.omega[k] = r.wz;
+  }
+  out.path = path;
+  return true;
+}
+
+}  // namespace
+
+const Packing* packing(std::string& error) {
+  static Packing pk;
+  static std::string err;
+  static const bool ok = read_lammps(packing_path(), pk, err);
+  if (!ok) {
+    error = err;
+    return nullptr;
+  }
+  return &pk;
+}
+
+const Prepared* prepared(std::string& error) {
+  static Prepared prep;
+  static std::string err;
+  static const bool ok = [&] {
+    const Packing* pk = packing(err);
+    if (!pk) return false;
+    const SystemParams sp = table1_system(0.0, Kernel::reference);
+    prep.particles = pk->particles;
+    Particles& p = prep.particles;
+    const double r_max = *std::max_element(p.radius.begin(), p.radius.end());
+    prep.cell_size = 2.0 * r_max + sp.skin;
+    // as System::rebuild: cells, reorder into cell order, candidate pairs, contact list
+    prep.cells.build(p, prep.cell_size);
+    p.permute(prep.cells.sorted);
+    std::iota(prep.cells.sorted.begin(), prep.cells.sorted.end(), 0u);
+    prep.pairs = candidate_pairs(p, prep.cells, sp.skin);
+    prep.contacts.rebuild(p, prep.pairs);
+    pair_forces(sp.specimen, variant_for(sp.specimen), p, prep.contacts, 0, prep.contacts.size(),
+                sp.dt, Kernel::reference);
+    prep.touching = prep.contacts.touching_count(0, prep.contacts.size());
+    double sum = 0;
+    for (std::size_t c = 0; c < prep.contacts.size(); ++c) {
+      if (!(prep.contacts.state[c] & ContactState::touching)) continue;
+      const std::uint32_t a = prep.contacts.i[c], b = prep.contacts.j[c];
+      const double d = p.radius[a] + p.radius[b] - std::hypot(p.x[b] - p.x[a], p.y[b] - p.y[a]);
+      sum += d;
+      prep.max_overlap = std::max(prep.max_overlap, d);
+    }
+    prep.mean_overlap = prep.touching ? sum / static_cast<double>(prep.touching) : 0.0;
+    return true;
+  }();
+  if (!ok) {
+    error = err;
+    return nullptr;
+  }
+  return &prep;
+}
+
+}  // namespace mdem::bench

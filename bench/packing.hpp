@@ -1,0 +1,59 @@
+// The benchmark input: the 15840-disc dense packing that the LAMMPS peer timed
+// (shared/peers/lammps/packing.data), loaded into mdem, and the contact state built from it.
+//
+// The packing is periodic in LAMMPS. mdem has no periodic images, so the discs are taken as they
+// are: the discs along the four edges simply have fewer contacts (and, in a full cycle, the edge
+// discs are pushed outwards since nothing confines them).
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "mdem/cell_list.hpp"
+#include "mdem/contact_law.hpp"
+#include "mdem/contacts.hpp"
+#include "mdem/particles.hpp"
+#include "mdem/system.hpp"
+
+namespace mdem::bench {
+
+inline constexpr double packing_density = 2600.0;  // kg/m^3: disc mass rho pi r^2 (1 m)
+
+/// Table 1 of the spec: k_n 1e8 N/m, k_s 1e7 N/m, k_r 700 N m/rad, zeta 0.05, eta_r 1e-2 N m s/rad,
+/// mu 0.49, with the rolling-resistance coefficient alpha (-) given.
+ContactParams table1_law(double alpha);
+/// The same law for specimen and boundary pairs, dt 1e-5 s, skin 1e-3 m, the given kernel.
+SystemParams table1_system(double alpha, Kernel kernel);
+
+/// $MDEM_PACKING if set, else the LAMMPS peer's packing.data located from the source tree.
+std::string packing_path();
+
+struct Packing {
+  std::string path;
+  Particles particles;  // in the file's id order (mdem id k = k-th smallest LAMMPS id), at the
+                        // file's (near-zero) velocities
+  double xlo = 0, xhi = 0, ylo = 0, yhi = 0;  // m, the LAMMPS box
+};
+
+/// The packing, read once. Returns nullptr and sets `error` if it cannot be read.
+const Packing* packing(std::string& error);
+
+/// The contact state the force kernels run on: the discs reordered into cell order (as
+/// System::rebuild does), the cell list, the candidate pairs, the contact list, and one force
+/// pass (alpha = 0, reference kernel) so that the results and the touching flags are set.
+struct Prepared {
+  Particles particles;
+  CellList cells;
+  std::vector<PairIndex> pairs;
+  ContactList contacts;
+  std::size_t touching = 0;  // touching contacts after the force pass
+  double mean_overlap = 0;   // m, over touching contacts
+  double max_overlap = 0;    // m
+  double cell_size = 0;      // m, 2 r_max + skin
+};
+
+/// Built once from packing(). Returns nullptr and sets `error` if the packing cannot be read.
+const Prepared* prepared(std::string& error);
+
+}  // namespace mdem::bench
