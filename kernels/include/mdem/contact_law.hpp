@@ -130,15 +130,21 @@ inline ContactResult contact_law(const ContactParams& p, const ContactGeometry& 
     h.theta_r += wr * dt;
     double moment_limit = p.alpha * g.lever * r.en;
     if constexpr (V.cohesion) moment_limit += p.moment_cohesion;
-    double m = -p.kr * h.theta_r;
-    r.rolling_slip = std::abs(m) >= moment_limit;
-    if (r.rolling_slip) {
-      h.theta_r = std::copysign(moment_limit / p.kr, h.theta_r);
-      m = -p.kr * h.theta_r;
-    } else if constexpr (V.damping) {
-      m -= p.eta_r * wr;
+    if (moment_limit > 0.0) {
+      double m = -p.kr * h.theta_r;
+      r.rolling_slip = std::abs(m) >= moment_limit;
+      if (r.rolling_slip) {
+        h.theta_r = std::copysign(moment_limit / p.kr, h.theta_r);
+        m = -p.kr * h.theta_r;
+      } else if constexpr (V.damping) {
+        m -= p.eta_r * wr;
+      }
+      r.moment = m;
+    } else {
+      // alpha = M_c = 0: there is no rolling element (free rolling), exactly as in the variant
+      // without rolling: no moment, no spring, and nothing that "slips"
+      h.theta_r = 0.0;
     }
-    r.moment = m;
   } else {
     h.theta_r = 0.0;
   }
@@ -167,6 +173,14 @@ inline double rolling_lever(RollingLever lever, double r_i, double r_j, double d
   }
 }
 
+/// m_i m_j/(m_i + m_j) in kg. A body of infinite mass (inv_mass = 0: prescribed motion) acts like a
+/// wall, the effective mass is the other body's; between two such bodies it is 0 (no dashpot).
+inline double effective_mass(double mi, double mj) {
+  if (std::isinf(mi)) return std::isinf(mj) ? 0.0 : mj;
+  if (std::isinf(mj)) return mi;
+  return mi * mj / (mi + mj);
+}
+
 /// Disc-disc front end: positions, velocities and radii of i and j (SI units) to the contact frame.
 inline ContactGeometry disc_disc_geometry(double xi, double yi, double vxi, double vyi, double wi,
                                           double ri, double mi, double xj, double yj, double vxj,
@@ -185,7 +199,7 @@ inline ContactGeometry disc_disc_geometry(double xi, double yi, double vxi, doub
   g.dvy = vyj - vyi;
   g.omega_i = wi;
   g.omega_j = wj;
-  g.m_eff = mi * mj / (mi + mj);
+  g.m_eff = effective_mass(mi, mj);
   g.lever = rolling_lever(lever, ri, rj, g.delta);
   return g;
 }
@@ -215,7 +229,7 @@ inline ContactGeometry disc_wall_geometry(const Wall& w, double x, double y, dou
   g.dvy = w.vy - vy;
   g.omega_i = omega;
   g.omega_j = 0.0;
-  g.m_eff = m;
+  g.m_eff = std::isinf(m) ? 0.0 : m;  // a prescribed disc against a wall: no dashpot
   g.lever = r;
   return g;
 }
