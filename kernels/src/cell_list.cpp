@@ -13,14 +13,16 @@ void CellList::build(const Particles& p, double min_cell) {
   const std::size_t n = p.size();
   double xmin = std::numeric_limits<double>::max(), ymin = xmin;
   double xmax = std::numeric_limits<double>::lowest(), ymax = xmax;
+  bool finite = true;  // std::min/max skip a NaN, so the bounding box alone would not show one
   for (std::size_t k = 0; k < n; ++k) {
     xmin = std::min(xmin, p.x[k]);
     xmax = std::max(xmax, p.x[k]);
     ymin = std::min(ymin, p.y[k]);
     ymax = std::max(ymax, p.y[k]);
+    finite = finite && std::isfinite(p.x[k]) && std::isfinite(p.y[k]);
   }
   if (n == 0) xmin = xmax = ymin = ymax = 0.0;
-  if (!(min_cell > 0.0) || !std::isfinite(xmax - xmin) || !std::isfinite(ymax - ymin))
+  if (!finite || !(min_cell > 0.0) || !std::isfinite(xmax - xmin) || !std::isfinite(ymax - ymin))
     throw std::runtime_error("cell list: non-finite particle positions or cell size");
   cell = min_cell;
   x0 = xmin;
