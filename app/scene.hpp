@@ -15,12 +15,15 @@ struct Scene {
     std::int64_t count = 15840;                     // -, inner discs
     std::vector<double> radii = {0.004, 0.005, 0.006};   // m
     std::vector<double> fractions = {1.0, 1.0, 1.0};     // -, relative numbers of each radius
+                                                         //    (parse_scene: radii given without
+                                                         //    fractions mean equal numbers)
     double density = 2600.0;                        // kg/m^3
     std::int64_t seed = 1;                          // -, generation seed
     double width = 0.85;                            // m, loading frame
     double height = 1.85;                           // m, loading frame
     std::string file;                               // CSV x,y,r[,vx,vy,omega] (SI); empty: generate
     std::string boundaries = "biaxial";             // "biaxial" | "box" | "none"
+    friend bool operator==(const Specimen&, const Specimen&) = default;
   } specimen;
 
   struct Contact {
@@ -34,11 +37,13 @@ struct Scene {
     double alpha = 5.0;              // -, rolling resistance coefficient
     double moment_cohesion = 0.0;    // N m
     std::string rolling_lever = "mean_radius";  // "mean_radius" | "min_radius" | "contact_width"
+    friend bool operator==(const Contact&, const Contact&) = default;
   } contact;
 
   struct WallLaw {
     double mu = 0.36;     // -, platen friction
     double alpha = 0.0;   // -, rolling resistance at the platens (B = r)
+    friend bool operator==(const WallLaw&, const WallLaw&) = default;
   } wall;
 
   struct Membrane {
@@ -46,6 +51,7 @@ struct Scene {
     double density = 2600.0;       // kg/m^3
     double k_link = 1.0e6;         // N/m, link stiffness
     double damping_ratio = 0.05;   // -, link dashpot
+    friend bool operator==(const Membrane&, const Membrane&) = default;
   } membrane;
 
   struct Loading {
@@ -53,6 +59,7 @@ struct Scene {
     std::int64_t cycles = 300000;        // -, compression cycles to the final axial strain
     double axial_strain = 0.055;         // -, final eps11
     std::string mode = "constant_rate";  // "constant_rate"
+    friend bool operator==(const Loading&, const Loading&) = default;
   } loading;
 
   struct Preparation {
@@ -65,22 +72,28 @@ struct Scene {
     double stress_tolerance = 1.0e-3;       // -, |sigma - p0|/p0 for sigma11, sigma22, platens
     double unbalanced_tolerance = 1.0e-3;   // -, mean unbalanced force / mean contact force
     std::int64_t stable_checks = 5;         // -, consecutive checks that must pass
+    double servo_gain = 0.5;               // -, platen servo: fraction of the stress error removed per cycle
+    double max_wall_speed = 0.05;           // m/s, servo speed limit
+    friend bool operator==(const Preparation&, const Preparation&) = default;
   } preparation;
 
   struct Time {
     double dt = 1.0e-5;                 // s
     bool allow_unstable = false;        // run even when dt exceeds the critical step
     std::int64_t critical_coordination = 4;  // -, contacts per disc assumed in the critical step
+    friend bool operator==(const Time&, const Time&) = default;
   } time;
 
   struct Neighbour {
     double skin = 1.0e-3;  // m, candidate-pair skin
     bool reorder = true;   // sort the particle arrays into cell order at each rebuild
+    friend bool operator==(const Neighbour&, const Neighbour&) = default;
   } neighbour;
 
   struct Tracers {
     double spacing = 0.1;   // m, grid line spacing in the reference assembly
     double half_width = 0.005;  // m, a disc is a tracer when its centre is this close to a line
+    friend bool operator==(const Tracers&, const Tracers&) = default;
   } tracers;
 
   struct Output {
@@ -88,13 +101,17 @@ struct Scene {
     std::int64_t every = 0;            // -, cycles between extra snapshots (0: stages only)
     std::vector<double> stages = {0.0, 0.011, 0.022, 0.033, 0.044, 0.055};  // -, eps11 of snapshots
     bool contacts = true;              // write the contacts VTU with every snapshot
+    friend bool operator==(const Output&, const Output&) = default;
   } output;
 
   struct Run {
     std::int64_t threads = 0;          // -, OpenMP threads (0: all cores)
     std::string kernel = "fast";       // "fast" | "reference"
     std::string cache = "";            // folder of cached reference assemblies ("" : <out>/../.mdem-cache)
+    friend bool operator==(const Run&, const Run&) = default;
   } run;
+
+  friend bool operator==(const Scene&, const Scene&) = default;
 };
 
 /// A bad scene: the key (dotted, e.g. "contact.alpha") or "" and, where known, line and column.
@@ -112,9 +129,13 @@ class SceneError : public std::runtime_error {
 };
 
 /// Parses TOML text (source_name for messages) onto the defaults, then applies the overrides
-/// ("key=value", the value in TOML syntax, e.g. "contact.alpha=1"), then validates. Throws
-/// SceneError for syntax errors, unknown keys (naming the closest valid key), wrong types and
-/// out-of-range values.
+/// ("key=value", the value in TOML syntax, e.g. "contact.alpha=1"; a value that does not start
+/// with a quote is taken literally for a string key, e.g. "run.kernel=reference"), then
+/// validates. Throws SceneError for syntax errors, unknown keys (naming the closest valid key),
+/// wrong types and out-of-range values; the message starts with "source:line:column: " when
+/// the offending value came from the text and with "--set key=value: " when it came from an
+/// override. Tables are the sections of Scene ([specimen], [contact], ...), keys its fields.
+/// A float is accepted for an integer key only when it is integral; NaN and inf never are.
 Scene parse_scene(const std::string& toml_text, const std::string& source_name,
                   const std::vector<std::string>& overrides = {});
 
@@ -127,7 +148,12 @@ void validate(const Scene& s);
 /// The scene as TOML, every key present, with its unit in a comment.
 std::string to_toml(const Scene& s);
 
-/// Every valid dotted key.
+/// Every valid dotted key, in the order to_toml writes them.
 std::vector<std::string> scene_keys();
+
+/// The solid fraction of the specimen to be generated: the expected total area of
+/// specimen.count discs (radii drawn with the relative numbers specimen.fractions) over the
+/// frame area specimen.width * specimen.height. validate() requires it below 0.9.
+double solid_fraction(const Scene& s);
 
 }  // namespace mdem
