@@ -5,3 +5,14 @@ find_package(CLI11 REQUIRED)
 add_library(mdem_scene scene.cpp)
 target_include_directories(mdem_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mdem_scene PUBLIC mdem_flags tomlplusplus::tomlplusplus)
+
+# The run driver (biaxial test phases, run folder, state files) as a library the tests can link.
+add_library(mdem_app biaxial_run.cpp output.cpp state_io.cpp)
+target_include_directories(mdem_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mdem_app PUBLIC mdem_kernels mdem_scene)
+if(TARGET mdem_viz)
+  target_link_libraries(mdem_app PUBLIC mdem_viz)
+endif()
+
+add_executable(mdem main.cpp)
+target_link_libraries(mdem PRIVATE mdem_app CLI11::CLI11)

@@ -83,6 +83,7 @@ const std::array kFields = {
     MDEM_FIELD(preparation, max_cycles, "-", "consolidation gives up after this many cycles"),
     MDEM_FIELD(preparation, check_every, "-", "cycles between equilibrium checks"),
     MDEM_FIELD(preparation, stress_tolerance, "-", "|sigma - p0|/p0 for sigma11, sigma22, platens"),
+    MDEM_FIELD(preparation, lateral_tolerance, "-", "|sigma22 - p0|/p0 once the membranes confine"),
     MDEM_FIELD(preparation, unbalanced_tolerance, "-",
                "mean unbalanced force / mean contact force"),
     MDEM_FIELD(preparation, stable_checks, "-", "consecutive checks that must pass"),
@@ -589,6 +590,7 @@ void validate(const Scene& s) {
   at_least("preparation.max_cycles", p.max_cycles, 1);
   at_least("preparation.check_every", p.check_every, 1);
   positive("preparation.stress_tolerance", p.stress_tolerance);
+  positive("preparation.lateral_tolerance", p.lateral_tolerance);
   positive("preparation.unbalanced_tolerance", p.unbalanced_tolerance);
   at_least("preparation.stable_checks", p.stable_checks, 1);
   if (!(p.servo_gain > 0.0 && p.servo_gain <= 1.0))

@@ -70,6 +70,8 @@ struct Scene {
     std::int64_t max_cycles = 400000;       // -, consolidation gives up after this many
     std::int64_t check_every = 500;         // -, cycles between equilibrium checks
     double stress_tolerance = 1.0e-3;       // -, |sigma - p0|/p0 for sigma11, sigma22, platens
+    double lateral_tolerance = 1.0e-2;      // -, |sigma22 - p0|/p0 once membranes confine (their
+                                            //    grooved contact with the specimen limits it)
     double unbalanced_tolerance = 1.0e-3;   // -, mean unbalanced force / mean contact force
     std::int64_t stable_checks = 5;         // -, consecutive checks that must pass
     double servo_gain = 0.5;               // -, platen servo: fraction of the stress error removed per cycle

@@ -488,7 +488,7 @@ TEST(Scene, RangeErrorsFromTheFileGiveTheValuesPosition) {
 
 TEST(Scene, SceneKeysAreUniqueAndDotted) {
   const std::vector<std::string> keys = scene_keys();
-  EXPECT_EQ(keys.size(), 54u);
+  EXPECT_EQ(keys.size(), 55u);  // the fields of scene.hpp
   EXPECT_EQ(std::set<std::string>(keys.begin(), keys.end()).size(), keys.size());
   for (const std::string& k : keys) {
     EXPECT_EQ(std::count(k.begin(), k.end(), '.'), 1) << k;
@@ -533,7 +533,7 @@ TEST(Scene, ToTomlWritesEveryKeyWithAComment) {
     ++key_lines;
     EXPECT_NE(line.find(" # "), std::string::npos) << line;
   }
-  EXPECT_EQ(key_lines, 54);
+  EXPECT_EQ(key_lines, static_cast<int>(scene_keys().size()));
 }
 
 TEST(Scene, ToTomlRoundTripsExactly) {

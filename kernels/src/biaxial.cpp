@@ -142,8 +142,11 @@ double specimen_area(const System& sys) {
     xs.push_back(p.x[p.index_of[*it]]);
     ys.push_back(p.y[p.index_of[*it]]);
   }
-  const double r_left = p.radius[p.index_of[left.ids.front()]];
-  const double r_right = p.radius[p.index_of[right.ids.front()]];
+  auto offset = [&](const MembraneChain& c) {
+    return c.surface_offset > 0 ? c.surface_offset : p.radius[p.index_of[c.ids.front()]];
+  };
+  const double r_left = offset(left);
+  const double r_right = offset(right);
   return polygon_area(xs, ys) - r_left * left.length(p) - r_right * right.length(p);
 }
 
@@ -210,21 +213,28 @@ BiaxialMeasures measure_biaxial(const System& sys) {
   return m;
 }
 
-void servo_walls(System& sys, const std::vector<std::uint32_t>& walls, double target, double gain,
-                 double max_speed) {
+void servo_walls(System& sys, bool sides, double target, double gain, double max_speed) {
   const double h = specimen_height(sys);
   const double width = specimen_area(sys) / h;
-  for (const std::uint32_t w : walls) {
-    Wall& wall = sys.walls[w].wall;
-    const bool platen = (w == wall_bottom || w == wall_top);
-    const double length = platen ? width : h;
-    const double stress = sys.wall_load(w) / (length * thickness);
-    const double nc = std::max<double>(1.0, static_cast<double>(sys.wall_contacts.touching(w)));
-    double v = gain * (target - stress) * length * thickness / (sys.walls[w].law.kn * nc * sys.params.dt);
+  // opposite walls move together, symmetrically, on their mean stress: two independent servos
+  // would leave the rigid translation of the specimen uncontrolled (it drifts)
+  auto pair = [&](std::uint32_t a, std::uint32_t b, double length, bool platens) {
+    double load = sys.wall_load(a) + sys.wall_load(b);
+    // a platen's load includes what the membrane end discs tied to it pass on
+    if (platens) load += sys.membrane_wall_load(a) + sys.membrane_wall_load(b);
+    const double stress = 0.5 * load / (length * thickness);
+    const double nc = std::max<double>(
+        1.0, 0.5 * static_cast<double>(sys.wall_contacts.touching(a) + sys.wall_contacts.touching(b)));
+    double v = gain * (target - stress) * length * thickness / (sys.walls[a].law.kn * nc * sys.params.dt);
     v = std::clamp(v, -max_speed, max_speed);
-    wall.vx = v * wall.nx;
-    wall.vy = v * wall.ny;
-  }
+    for (const std::uint32_t w : {a, b}) {
+      Wall& wall = sys.walls[w].wall;
+      wall.vx = v * wall.nx;
+      wall.vy = v * wall.ny;
+    }
+  };
+  pair(wall_bottom, wall_top, width, true);
+  if (sides && sys.walls.size() >= 4) pair(wall_left, wall_right, h, false);
 }
 
 namespace {
@@ -241,6 +251,29 @@ double chain_x_at(const Particles& p, const MembraneChain& c, double y, double o
   return std::numeric_limits<double>::quiet_NaN();
 }
 }  // namespace
+
+void calibrate_membrane_offsets(System& sys) {
+  const Particles& p = sys.particles;
+  const ContactList& cl = sys.contacts;
+  for (MembraneChain& m : sys.membranes) {
+    const auto g = p.group[p.index_of[m.ids.front()]];
+    double moment = 0.0, force = 0.0;
+    for (std::size_t c = cl.n_specimen; c < cl.size(); ++c) {
+      if (!(cl.state[c] & ContactState::touching)) continue;
+      const std::uint32_t a = cl.i[c], b = cl.j[c];
+      std::uint32_t mem = a, in = b;
+      if (p.group[b] == g && p.is_inner(a)) std::swap(mem, in);
+      if (p.group[mem] != g || !p.is_inner(in)) continue;
+      const double dx = p.x[in] - p.x[mem], dy = p.y[in] - p.y[mem];
+      const double len = std::hypot(dx, dy);
+      const double arm = p.radius[mem] - 0.5 * (p.radius[mem] + p.radius[in] - len);
+      const double fx = std::abs(cl.fx[c]);  // lateral force the contact carries
+      moment += std::abs(arm * dx / len) * fx;
+      force += fx;
+    }
+    if (force > 0) m.surface_offset = moment / force;
+  }
+}
 
 std::int64_t find_escaped(const System& sys) {
   const Particles& p = sys.particles;

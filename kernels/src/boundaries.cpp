@@ -67,13 +67,14 @@ struct Link {
   double ux, uy, force;  // unit vector from a to b, link force (tension positive), N
 };
 Link link_between(const Particles& p, std::uint32_t a, std::uint32_t b, double rest, double k_link,
-                  double zeta) {
+                  double zeta, bool tension_only) {
   const double dx = p.x[b] - p.x[a], dy = p.y[b] - p.y[a];
   const double len = std::sqrt(dx * dx + dy * dy);
   const double ux = dx / len, uy = dy / len;
   const double rate = (p.vx[b] - p.vx[a]) * ux + (p.vy[b] - p.vy[a]) * uy;  // m/s, lengthening
   const double ma = 1.0 / p.inv_mass[a], mb = 1.0 / p.inv_mass[b];
   const double c = 2.0 * zeta * std::sqrt(ma * mb / (ma + mb) * k_link);
+  if (tension_only && len <= rest) return {ux, uy, 0.0};  // slack
   return {ux, uy, k_link * (len - rest) + c * rate};
 }
 }  // namespace
@@ -84,7 +85,7 @@ void MembraneChain::apply(Particles& p) const {
   const std::size_t nlinks = closed ? n : n - 1;
   for (std::size_t k = 0; k < nlinks; ++k) {
     const std::uint32_t a = p.index_of[ids[k]], b = p.index_of[ids[(k + 1) % n]];
-    const Link l = link_between(p, a, b, rest[k], k_link, damping_ratio);
+    const Link l = link_between(p, a, b, rest[k], k_link, damping_ratio, tension_only);
     p.fx[a] += l.force * l.ux;
     p.fy[a] += l.force * l.uy;
     p.fx[b] -= l.force * l.ux;
@@ -115,7 +116,7 @@ void MembraneChain::reset_rest_lengths(const Particles& p) {
 
 double MembraneChain::link_force(const Particles& p, std::size_t k) const {
   const std::uint32_t a = p.index_of[ids[k]], b = p.index_of[ids[(k + 1) % ids.size()]];
-  return link_between(p, a, b, rest[k], k_link, damping_ratio).force;
+  return link_between(p, a, b, rest[k], k_link, damping_ratio, tension_only).force;
 }
 
 double MembraneChain::length(const Particles& p) const {

@@ -78,7 +78,9 @@ void attach_membranes(System& sys, const MembraneSpec& m);
 double specimen_height(const System& sys);
 
 /// Specimen area (m^2): with membranes, the polygon of the chain centres closed by the platen
-/// lines, less the strip of one chain radius along each chain; with side walls, the rectangle.
+/// lines, less the strip between each chain's centre line and the specimen surface it loads
+/// (MembraneChain::surface_offset, the chain radius until calibrated); with side walls, the
+/// rectangle.
 double specimen_area(const System& sys);
 
 struct BiaxialMeasures {
@@ -102,11 +104,17 @@ struct BiaxialMeasures {
 /// Measures after compute_forces() (before integrate()).
 BiaxialMeasures measure_biaxial(const System& sys);
 
-/// Sets the wall velocities of `walls` so that each wall's stress approaches `target` (Pa):
-/// v = gain (target - stress) L / (k_n n_c dt) along the inward normal, capped at max_speed (m/s);
-/// n_c the touching contacts of the wall, L its loaded length.
-void servo_walls(System& sys, const std::vector<std::uint32_t>& walls, double target, double gain,
-                 double max_speed);
+/// Servo control: sets the platen velocities (and the side walls' when `sides`) so that their
+/// stress approaches `target` (Pa). Opposite walls move symmetrically on their mean stress,
+/// v = gain (target - stress) L / (k_n n_c dt) along each inward normal, capped at max_speed (m/s);
+/// n_c the mean touching contacts of the two walls, L their loaded length. The platen stress counts
+/// the load of the membrane end discs tied to them (they move with the platens).
+void servo_walls(System& sys, bool sides, double target, double gain, double max_speed);
+
+/// Sets each membrane's surface_offset to the lateral lever arm of its contacts with the inner
+/// discs (weighted by their lateral force): chain discs sit in the grooves between inner discs, so
+/// the specimen surface they load lies less than one chain radius inside their centre line.
+void calibrate_membrane_offsets(System& sys);
 
 /// The id of an inner disc outside the specimen (below/above the platens, outside the membranes
 /// or side walls), or -1 if none.

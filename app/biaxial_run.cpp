@@ -1,0 +1,471 @@
+#include "biaxial_run.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "mdem/biaxial.hpp"
+#include "mdem/integrate.hpp"
+#include "output.hpp"
+#include "state_io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace mdem {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+RollingLever lever_of(const std::string& s) {
+  if (s == "min_radius") return RollingLever::min_radius;
+  if (s == "contact_width") return RollingLever::contact_width;
+  return RollingLever::mean_radius;
+}
+
+ContactParams specimen_law(const Scene& s) {
+  ContactParams c;
+  c.kn = s.contact.kn;
+  c.ks = s.contact.ks;
+  c.kr = s.contact.kr;
+  c.damping_ratio = s.contact.damping_ratio;
+  c.eta_r = s.contact.eta_r;
+  c.mu = s.contact.mu;
+  c.cohesion = s.contact.cohesion;
+  c.alpha = s.contact.alpha;
+  c.moment_cohesion = s.contact.moment_cohesion;
+  c.lever = lever_of(s.contact.rolling_lever);
+  return c;
+}
+
+// frictionless, no rolling resistance: membrane contacts and the rigid side walls
+ContactParams smooth_law(const Scene& s) {
+  ContactParams c = specimen_law(s);
+  c.mu = 0.0;
+  c.cohesion = 0.0;
+  c.alpha = 0.0;
+  c.moment_cohesion = 0.0;
+  return c;
+}
+
+ContactParams platen_law(const Scene& s) {
+  ContactParams c = smooth_law(s);
+  c.mu = s.wall.mu;
+  c.alpha = s.wall.alpha;
+  return c;
+}
+
+/// The scene with every value that does not shape the reference assembly set to its default:
+/// its TOML is the cache key.
+std::string reference_key(const Scene& s) {
+  Scene k = s;
+  const Scene d;
+  k.contact.alpha = d.contact.alpha;
+  k.contact.moment_cohesion = d.contact.moment_cohesion;
+  k.contact.rolling_lever = d.contact.rolling_lever;
+  k.wall.alpha = d.wall.alpha;
+  k.loading.cycles = d.loading.cycles;
+  k.loading.axial_strain = d.loading.axial_strain;
+  k.loading.mode = d.loading.mode;
+  k.tracers = d.tracers;
+  k.output = d.output;
+  k.run = d.run;
+  return to_toml(k);
+}
+
+class Progress {
+ public:
+  explicit Progress(int mode) : on_(mode > 0 || (mode < 0 && ::isatty(2))), tty_(::isatty(2)) {}
+  void show(const std::string& phase, double fraction, const std::string& detail, double cps) {
+    if (!on_) return;
+    const auto now = Clock::now();
+    if (now - last_ < std::chrono::milliseconds(tty_ ? 250 : 5000) && fraction < 1.0) return;
+    last_ = now;
+    char eta[32] = "";
+    if (cps > 0 && fraction > 0 && fraction < 1)
+      std::snprintf(eta, sizeof eta, " ETA %.0f s", remaining_ / cps);
+    std::fprintf(stderr, "%s%-12s %5.1f%%  %s  %.0f cycles/s%s%s", tty_ ? "\r" : "", phase.c_str(),
+                 100.0 * fraction, detail.c_str(), cps, eta, tty_ ? "   " : "\n");
+    std::fflush(stderr);
+  }
+  void remaining(double cycles) { remaining_ = cycles; }
+  void done() {
+    if (on_ && tty_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool on_, tty_;
+  Clock::time_point last_{};
+  double remaining_ = 0;
+};
+
+struct Log {
+  std::ofstream file;
+  void operator()(const std::string& line) {
+    std::cout << line << '\n' << std::flush;
+    if (file) file << line << '\n' << std::flush;
+  }
+};
+
+std::string fmt(const char* f, auto... v) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, f, v...);
+  return buf;
+}
+
+/// Runs until the equilibrium criterion holds `stable_checks` times in a row, or max_cycles.
+/// The platens (and, without membranes, the side walls) are under stress control. Returns whether
+/// it converged.
+bool settle(System& sys, const Scene& sc, bool membranes,
+            std::int64_t max_cycles, const std::string& phase, Progress& progress, Log& log) {
+  const double p0 = sc.loading.confining_pressure;
+  const double tol = sc.preparation.stress_tolerance;
+  std::int64_t ok = 0;
+  const auto t0 = Clock::now();
+  // The servo acts on the boundary loads every cycle; at each check its target is corrected so
+  // that the contact-based sigma11 of the specimen (which also feels the membranes' tractions)
+  // reaches p0.
+  double target = p0;
+  for (std::int64_t c = 1; c <= max_cycles; ++c) {
+    sys.compute_forces();
+    servo_walls(sys, !membranes, target, sc.preparation.servo_gain, sc.preparation.max_wall_speed);
+    if (c % sc.preparation.check_every == 0) {
+      const BiaxialMeasures m = measure_biaxial(sys);
+      if (membranes) {
+        // the membrane shrinks with the specimen without storing stress
+        for (MembraneChain& mc : sys.membranes) mc.reset_rest_lengths(sys.particles);
+        calibrate_membrane_offsets(sys);
+        const double boundary = m.platen_stress + m.membrane_load / (m.area / m.height * thickness);
+        if (m.sigma(1, 1) > 0 && boundary > 0)
+          target = std::clamp(target * (1.0 + 0.5 * (p0 / m.sigma(1, 1) - 1.0)), 0.8 * p0, 1.2 * p0);
+      }
+      // sigma11 (contact-based) and the boundary stresses within stress_tolerance; with membranes
+      // the platen stress alone is not the specimen's (the membrane ends carry a share) and
+      // sigma22 follows from the membrane pressure, within lateral_tolerance
+      const double e11 = std::abs(m.sigma(1, 1) / p0 - 1), e22 = std::abs(m.sigma(0, 0) / p0 - 1);
+      const double ep = membranes ? 0.0 : std::abs(m.platen_stress / p0 - 1);
+      const double es = membranes ? 0.0 : std::abs(m.side_stress / p0 - 1);
+      const double tol22 = membranes ? sc.preparation.lateral_tolerance : tol;
+      const bool pass = e11 < tol && e22 < tol22 && ep < tol && es < tol &&
+                        m.unbalanced_ratio < sc.preparation.unbalanced_tolerance;
+      ok = pass ? ok + 1 : 0;
+      const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
+      progress.remaining(static_cast<double>(max_cycles - c));
+      progress.show(phase, static_cast<double>(c) / static_cast<double>(max_cycles),
+                    fmt("s11/p0 %.4f s22/p0 %.4f platen/p0 %.4f unbal %.1e", m.sigma(1, 1) / p0,
+                        m.sigma(0, 0) / p0, m.platen_stress / p0, m.unbalanced_ratio),
+                    static_cast<double>(c) / std::max(secs, 1e-9));
+      if (!std::isfinite(m.sigma.sum()) || find_escaped(sys) >= 0)
+        throw std::runtime_error(phase + ": the specimen broke (a disc escaped or a value is not finite) at cycle " +
+                                 std::to_string(sys.cycle));
+      if (ok >= sc.preparation.stable_checks) {
+        progress.done();
+        log(fmt("%s: equilibrium after %lld cycles: sigma11/p0 = %.5f, sigma22/p0 = %.5f, "
+                "platen/p0 = %.5f, unbalanced = %.2e",
+                phase.c_str(), static_cast<long long>(c), m.sigma(1, 1) / p0, m.sigma(0, 0) / p0,
+                m.platen_stress / p0, m.unbalanced_ratio));
+        for (auto& w : sys.walls) w.wall.vx = w.wall.vy = 0.0;
+        return true;
+      }
+    }
+    sys.integrate();
+  }
+  progress.done();
+  const BiaxialMeasures m = measure_biaxial(sys);
+  log(fmt("%s: no equilibrium within %lld cycles (sigma11/p0 = %.5f, sigma22/p0 = %.5f, "
+          "unbalanced = %.2e); continuing from this state",
+          phase.c_str(), static_cast<long long>(max_cycles), m.sigma(1, 1) / p0, m.sigma(0, 0) / p0,
+          m.unbalanced_ratio));
+  for (auto& w : sys.walls) w.wall.vx = w.wall.vy = 0.0;
+  return false;
+}
+
+SpecimenSpec specimen_spec(const Scene& sc) {
+  SpecimenSpec s;
+  s.count = static_cast<std::size_t>(sc.specimen.count);
+  s.radii = sc.specimen.radii;
+  s.fractions = sc.specimen.fractions;
+  s.density = sc.specimen.density;
+  s.seed = static_cast<std::uint64_t>(sc.specimen.seed);
+  s.width = sc.specimen.width;
+  s.height = sc.specimen.height;
+  s.initial_scale = sc.preparation.initial_scale;
+  return s;
+}
+
+/// Phases generate -> compact -> consolidate -> relax. Leaves sys at the reference assembly.
+void prepare_reference(System& sys, const Scene& sc, Progress& progress, Log& log) {
+  const auto t0 = Clock::now();
+  const SpecimenSpec spec = specimen_spec(sc);
+  const DiscSet d = random_discs(spec);
+  for (std::size_t k = 0; k < d.r.size(); ++k) sys.particles.add(d.x[k], d.y[k], d.r[k], sc.specimen.density);
+  ContactParams prep = specimen_law(sc);
+  prep.mu = sc.preparation.friction;
+  prep.alpha = 0.0;
+  prep.moment_cohesion = 0.0;
+  ContactParams prep_platen = platen_law(sc);
+  prep_platen.mu = sc.preparation.friction;
+  sys.params.specimen = prep;
+  sys.params.boundary = smooth_law(sc);
+  sys.params.local_damping = sc.preparation.local_damping;
+  sys.walls = frame_walls(sc.specimen.width, sc.specimen.height, prep_platen, smooth_law(sc));
+  log(fmt("generate: %zu discs placed at random in %.3f m x %.3f m at %.2f x their radii (seed %lld)",
+          d.r.size(), sc.specimen.width, sc.specimen.height, sc.preparation.initial_scale,
+          static_cast<long long>(sc.specimen.seed)));
+
+  // radius growth in the rigid frame (walls fixed)
+  const double s0 = sc.preparation.initial_scale;
+  const std::int64_t g = sc.preparation.growth_cycles;
+  double r_max = 0;
+  for (double r : d.r) r_max = std::max(r_max, r);
+  double scale = s0;
+  auto set_scale = [&](double s) {
+    for (std::size_t k = 0; k < sys.particles.size(); ++k)
+      sys.particles.radius[k] = s * d.r[sys.particles.id[k]];
+    sys.note_radius_growth((s - scale) * r_max);
+    scale = s;
+  };
+  set_scale(s0);
+  const auto tg = Clock::now();
+  for (std::int64_t c = 1; c <= g; ++c) {
+    set_scale(s0 + (1.0 - s0) * static_cast<double>(c) / static_cast<double>(g));
+    sys.step();
+    if (c % 1000 == 0) {
+      const double secs = std::chrono::duration<double>(Clock::now() - tg).count();
+      progress.remaining(static_cast<double>(g - c));
+      progress.show("generate", static_cast<double>(c) / static_cast<double>(g), "radius growth",
+                    static_cast<double>(c) / secs);
+    }
+  }
+  set_scale(1.0);
+  progress.done();
+
+  // compaction with the four rigid walls under servo control
+  settle(sys, sc, false, sc.preparation.max_cycles,
+         "compact", progress, log);
+  {
+    const BiaxialMeasures m = measure_biaxial(sys);
+    double solid = 0;
+    for (std::size_t k = 0; k < sys.particles.size(); ++k)
+      solid += M_PI * sys.particles.radius[k] * sys.particles.radius[k];
+    log(fmt("compact: frame %.4f m x %.4f m, solid fraction %.4f, coordination %.2f", m.area / m.height,
+            m.height, solid / m.area, m.coordination));
+  }
+
+  // membranes replace the side walls; Table 1 friction; no rolling resistance while consolidating
+  MembraneSpec ms;
+  ms.radius = sc.membrane.radius;
+  ms.density = sc.membrane.density;
+  ms.k_link = sc.membrane.k_link;
+  ms.damping_ratio = sc.membrane.damping_ratio;
+  ms.pressure = sc.loading.confining_pressure;
+  attach_membranes(sys, ms);
+  ContactParams consolidation = specimen_law(sc);
+  consolidation.alpha = 0.0;
+  consolidation.moment_cohesion = 0.0;
+  sys.params.specimen = consolidation;
+  ContactParams pl = platen_law(sc);
+  pl.alpha = 0.0;
+  for (auto w : {wall_bottom, wall_top}) sys.walls[w].law = pl;
+  settle(sys, sc, true, sc.preparation.max_cycles, "consolidate", progress, log);
+  sys.params.local_damping = 0.0;
+  settle(sys, sc, true, sc.preparation.max_cycles, "relax", progress, log);
+  for (MembraneChain& m : sys.membranes) m.reset_rest_lengths(sys.particles);
+  log(fmt("reference assembly ready after %llu cycles, %.1f s",
+          static_cast<unsigned long long>(sys.cycle),
+          std::chrono::duration<double>(Clock::now() - t0).count()));
+}
+
+}  // namespace
+
+int run_scene(const Scene& sc, const RunOptions& opt) {
+  if (sc.specimen.boundaries != "biaxial" || !sc.specimen.file.empty())
+    throw InputError("specimen.boundaries: only the generated biaxial test is implemented so far");
+  if (sc.run.threads > 0) omp_set_num_threads(static_cast<int>(sc.run.threads));
+
+  // everything that can be checked before writing anything
+  {
+    System probe;
+    for (std::size_t k = 0; k < sc.specimen.radii.size(); ++k)
+      probe.particles.add(0, 0, sc.specimen.radii[k], sc.specimen.density);
+    probe.particles.add(0, 0, sc.membrane.radius, sc.membrane.density);
+    const ContactParams law = specimen_law(sc);
+    const double dt_crit = critical_time_step(law, probe.particles, variant_for(law).rolling,
+                                              static_cast<int>(sc.time.critical_coordination));
+    std::cout << fmt("time step %.3g s, critical time step %.3g s (ratio %.2f)", sc.time.dt, dt_crit,
+                     sc.time.dt / dt_crit)
+              << '\n';
+    if (sc.time.dt > dt_crit && !sc.time.allow_unstable)
+      throw InputError(fmt("time.dt = %.4g s exceeds the critical time step %.4g s; lower it or set "
+                           "time.allow_unstable = true",
+                           sc.time.dt, dt_crit));
+  }
+  OutputFolder out(opt.out, opt.force);
+
+  Log log;
+  log.file.open(out.path("log.txt"));
+  Progress progress(opt.progress);
+  out.write_text("scene.toml", opt.scene_text);
+
+  System sys;
+  sys.params.dt = sc.time.dt;
+  sys.params.skin = sc.neighbour.skin;
+  sys.params.reorder = sc.neighbour.reorder;
+  sys.params.kernel = sc.run.kernel == "reference" ? Kernel::reference : Kernel::fast;
+  log(fmt("mdem: %lld discs, alpha = %g, %d threads, kernel %s", static_cast<long long>(sc.specimen.count),
+          sc.contact.alpha, omp_get_max_threads(), sc.run.kernel.c_str()));
+
+  // the reference assembly: from the cache, or prepared and cached
+  const std::string key = hash_hex(reference_key(sc));
+  const fs::path cache_dir = sc.run.cache.empty() ? fs::absolute(opt.out).parent_path() / ".mdem-cache"
+                                                  : fs::path(sc.run.cache);
+  const fs::path cached = cache_dir / ("reference-" + key + ".state");
+  const auto t_start = Clock::now();
+  bool from_cache = false;
+  if (fs::exists(cached)) {
+    try {
+      load_state(cached, sys);
+      from_cache = true;
+      log("reference assembly from the cache: " + cached.string());
+    } catch (const std::exception& e) {
+      log(std::string("ignoring the cached reference assembly: ") + e.what());
+      sys = System{};
+      sys.params.dt = sc.time.dt;
+      sys.params.skin = sc.neighbour.skin;
+      sys.params.reorder = sc.neighbour.reorder;
+      sys.params.kernel = sc.run.kernel == "reference" ? Kernel::reference : Kernel::fast;
+    }
+  }
+  if (!from_cache) {
+    prepare_reference(sys, sc, progress, log);
+    std::error_code ec;
+    fs::create_directories(cache_dir, ec);
+    try {
+      save_state(cached, sys, {});
+      log("reference assembly cached: " + cached.string());
+    } catch (const std::exception& e) {
+      log(std::string("could not cache the reference assembly: ") + e.what());
+    }
+  }
+  const double prep_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
+  save_state(out.path("reference.state"), sys, {});
+
+  // compression: the scene's law, platens at constant speed
+  sys.params.specimen = specimen_law(sc);
+  sys.params.boundary = smooth_law(sc);
+  sys.params.local_damping = 0.0;
+  for (auto w : {wall_bottom, wall_top}) sys.walls[w].law = platen_law(sc);
+  for (std::size_t k = 0; k < sys.particles.size(); ++k) sys.particles.theta[k] = 0.0;
+  const std::size_t n_tracers = flag_tracers(sys, sc.tracers.spacing, sc.tracers.half_width);
+  sys.invalidate();
+
+  const double h0 = specimen_height(sys);
+  const double a0 = specimen_area(sys);
+  const double p0 = sc.loading.confining_pressure;
+  const std::int64_t cycles = sc.loading.cycles;
+  const double v = sc.loading.axial_strain * h0 / (static_cast<double>(cycles) * sc.time.dt);
+  sys.walls[wall_bottom].wall.vy = 0.5 * v;
+  sys.walls[wall_top].wall.vy = -0.5 * v;
+  log(fmt("compress: H0 = %.5f m, A0 = %.6f m^2, platen speed %.4g m/s each, %lld cycles to eps11 = %g, %zu tracers",
+          h0, a0, 0.5 * v, static_cast<long long>(cycles), sc.loading.axial_strain, n_tracers));
+
+  History history(out.path("history.csv"));
+  Snapshots snaps(out, sc.output.contacts);
+  std::size_t next_stage = 0;
+  const std::uint64_t c0 = sys.cycle;
+  const auto t_comp = Clock::now();
+  double peak_ratio = 0, eps_at_peak = 0, max_membrane_share = 0;
+  BiaxialMeasures last{};
+  for (std::int64_t c = 0; c <= cycles; ++c) {
+    sys.compute_forces();
+    const double eps11 = (h0 - specimen_height(sys)) / h0;
+    const bool stage = next_stage < sc.output.stages.size() &&
+                       eps11 >= sc.output.stages[next_stage] - 0.5 * v / h0 * sc.time.dt;
+    const bool record = c % sc.output.record_every == 0 || c == cycles || stage;
+    const bool extra = sc.output.every > 0 && c > 0 && c % sc.output.every == 0;
+    if (record || extra) {
+      const BiaxialMeasures m = measure_biaxial(sys);
+      last = m;
+      const double epsv = (a0 - m.area) / a0;
+      const double ratio = m.sigma(1, 1) / m.sigma(0, 0);
+      if (!std::isfinite(m.sigma.sum()) || !std::isfinite(m.kinetic_energy))
+        throw std::runtime_error(fmt("a value is not finite at cycle %llu (eps11 = %.4f)",
+                                     static_cast<unsigned long long>(sys.cycle), eps11));
+      const std::int64_t esc = find_escaped(sys);
+      if (esc >= 0)
+        throw std::runtime_error(fmt("disc %lld escaped the specimen at cycle %llu (eps11 = %.4f)",
+                                     static_cast<long long>(esc), static_cast<unsigned long long>(sys.cycle), eps11));
+      if (ratio > peak_ratio) {
+        peak_ratio = ratio;
+        eps_at_peak = eps11;
+      }
+      const double total_load = m.platen_load + m.membrane_load;
+      const double share = total_load > 0 ? std::abs(m.membrane_load) / total_load : 0.0;
+      max_membrane_share = std::max(max_membrane_share, share);
+      const double t = static_cast<double>(sys.cycle - c0) * sc.time.dt;
+      if (record)
+        history.row({static_cast<double>(sys.cycle - c0), t, eps11, epsv, m.sigma(1, 1), m.sigma(0, 0),
+                     m.sigma(1, 0), m.sigma(0, 1), ratio, m.platen_stress, m.couple(0), m.couple(1),
+                     m.coordination, m.sliding_fraction, m.rolling_slip_fraction, m.kinetic_energy,
+                     m.unbalanced_ratio, share, m.area, m.height});
+      if (stage || extra) {
+        snaps.write(sys, m, static_cast<double>(sys.cycle - c0), t, eps11, epsv, ratio);
+        if (stage) ++next_stage;
+      }
+      const double secs = std::chrono::duration<double>(Clock::now() - t_comp).count();
+      progress.remaining(static_cast<double>(cycles - c));
+      progress.show("compress", static_cast<double>(c) / static_cast<double>(cycles),
+                    fmt("eps11 %.4f  s11/s22 %.3f  epsv %+.4f", eps11, ratio, epsv),
+                    static_cast<double>(c) / std::max(secs, 1e-9));
+    }
+    if (c < cycles) sys.integrate();
+  }
+  progress.done();
+  const double comp_seconds = std::chrono::duration<double>(Clock::now() - t_comp).count();
+  const double wall_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
+  save_state(out.path("final.state"), sys, {});
+
+  std::size_t n_inner = 0;
+  for (std::size_t k = 0; k < sys.particles.size(); ++k) n_inner += sys.particles.is_inner(k) ? 1 : 0;
+  toml::table summary{
+      {"particles", static_cast<std::int64_t>(n_inner)},
+      {"membrane_discs", static_cast<std::int64_t>(sys.particles.size() - n_inner)},
+      {"cycles", static_cast<std::int64_t>(cycles)},
+      {"preparation_cycles", static_cast<std::int64_t>(c0)},
+      {"reference_from_cache", from_cache},
+      {"peak_stress_ratio", peak_ratio},
+      {"eps11_at_peak", eps_at_peak},
+      {"final_stress_ratio", last.sigma(1, 1) / last.sigma(0, 0)},
+      {"final_epsv", (a0 - last.area) / a0},
+      {"membrane_load_share_max", max_membrane_share},
+      {"wall_seconds", wall_seconds},
+      {"preparation_seconds", prep_seconds},
+      {"compression_seconds", comp_seconds},
+      {"cycles_per_second", static_cast<double>(cycles) / comp_seconds},
+      {"threads", omp_get_max_threads()},
+      {"initial_height_m", h0},
+      {"initial_area_m2", a0},
+      {"confining_pressure_pa", p0},
+      {"alpha", sc.contact.alpha},
+      {"tracers", static_cast<std::int64_t>(n_tracers)},
+      {"rebuilds", static_cast<std::int64_t>(sys.rebuilds)},
+  };
+  std::ostringstream js;
+  js << toml::json_formatter{summary} << '\n';
+  out.write_text("summary.json", js.str());
+  log(fmt("done: peak stress ratio %.4f at eps11 = %.4f; membrane load share <= %.3f %%; %.1f s "
+          "(%.0f compression cycles/s)",
+          peak_ratio, eps_at_peak, 100 * max_membrane_share, wall_seconds,
+          static_cast<double>(cycles) / comp_seconds));
+  return 0;
+}
+
+}  // namespace mdem

@@ -1,0 +1,33 @@
+// The main job: the paper's biaxial test from a scene, into a run folder.
+//
+// Phases: generate (random discs, radius growth in the rigid frame) -> compact (servo on the four
+// rigid walls at the preparation friction) -> consolidate (membranes replace the side walls,
+// Table 1 friction, local damping) -> relax (no local damping) = the reference assembly, cached ->
+// compress (platens at constant speed, sigma22 = p0 from the membranes) to the final strain.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "scene.hpp"
+
+namespace mdem {
+
+struct RunOptions {
+  std::filesystem::path out = "run";  // the run folder
+  bool force = false;                 // replace an existing run folder
+  int progress = -1;                  // progress line on stderr: 1 on, 0 off, -1 when a terminal
+  std::string scene_text;             // the effective scene as TOML (written into the run folder)
+};
+
+/// Raised for input the run cannot use (exit code 2); other std::exceptions are run failures.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Runs the scene. Returns 0 on success; throws InputError or std::runtime_error.
+int run_scene(const Scene& scene, const RunOptions& opt);
+
+}  // namespace mdem
