@@ -55,13 +55,18 @@ double critical_time_step(const ContactParams& c, double m_min, double inertia_m
 }
 
 double critical_time_step(const ContactParams& c, const Particles& p, bool rolling, int coordination) {
-  double m_min = std::numeric_limits<double>::infinity(), i_min = m_min, r_min = m_min;
+  // Disc by disc: the rotational bound of a disc needs its own inertia with its own radius (the
+  // smallest inertia and the smallest radius may belong to different discs, e.g. light membrane
+  // discs among denser specimen discs). A disc whose translation or rotation is prescribed
+  // (inverse mass or inertia 0) does not limit that part.
+  const double inf = std::numeric_limits<double>::infinity();
+  double dt = inf;
   for (std::size_t k = 0; k < p.size(); ++k) {
-    if (p.inv_mass[k] > 0) m_min = std::min(m_min, 1.0 / p.inv_mass[k]);
-    if (p.inv_inertia[k] > 0) i_min = std::min(i_min, 1.0 / p.inv_inertia[k]);
-    r_min = std::min(r_min, p.radius[k]);
+    const double m = p.inv_mass[k] > 0 ? 1.0 / p.inv_mass[k] : inf;
+    const double i = p.inv_inertia[k] > 0 ? 1.0 / p.inv_inertia[k] : inf;
+    dt = std::min(dt, critical_time_step(c, m, i, p.radius[k], rolling, coordination));
   }
-  return critical_time_step(c, m_min, i_min, r_min, rolling, coordination);
+  return dt;
 }
 
 }  // namespace mdem

@@ -19,7 +19,8 @@ void leapfrog(Particles& p, double dt, double local_damping);
 double critical_time_step(const ContactParams& c, double m_min, double inertia_min, double r_min,
                           bool rolling, int coordination = 4);
 
-/// The same for a set of discs (their smallest mass, inertia and radius).
+/// The same for a set of discs: the smallest of the discs' own bounds (each disc with its mass,
+/// inertia and radius; prescribed parts, inverse mass or inertia 0, do not count).
 double critical_time_step(const ContactParams& c, const Particles& p, bool rolling,
                           int coordination = 4);
 
