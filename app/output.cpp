@@ -1,11 +1,13 @@
 #include "output.hpp"
 
-#include <cerrno>
-#include <cstring>
-#include <fstream>
+#include <cstdio>
 #include <stdexcept>
 
-#include <unistd.h>
+#include "mdem/viz/atomic_file.hpp"
+#include "mdem/viz/csv.hpp"
+#include "mdem/viz/fields.hpp"
+#include "mdem/viz/particles_vtu.hpp"
+#include "mdem/viz/pvd.hpp"
 
 namespace fs = std::filesystem;
 
@@ -14,7 +16,8 @@ namespace mdem {
 OutputFolder::OutputFolder(fs::path dir, bool force) : dir_(std::move(dir)) {
   std::error_code ec;
   if (fs::exists(dir_, ec)) {
-    if (!fs::is_directory(dir_, ec)) throw std::runtime_error("output " + dir_.string() + " exists and is not a folder");
+    if (!fs::is_directory(dir_, ec))
+      throw std::runtime_error("output " + dir_.string() + " exists and is not a folder");
     if (!fs::is_empty(dir_, ec)) {
       if (!force)
         throw std::runtime_error("output folder " + dir_.string() +
@@ -23,68 +26,97 @@ OutputFolder::OutputFolder(fs::path dir, bool force) : dir_(std::move(dir)) {
     }
   }
   fs::create_directories(dir_, ec);
-  if (ec || !fs::is_directory(dir_)) throw std::runtime_error("cannot create output folder " + dir_.string() + ": " + ec.message());
+  if (ec || !fs::is_directory(dir_))
+    throw std::runtime_error("cannot create output folder " + dir_.string() + ": " + ec.message());
 }
 
 void OutputFolder::write_text(const std::string& name, const std::string& text) const {
-  const fs::path target = path(name);
-  const fs::path tmp = target.string() + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream o(tmp, std::ios::trunc);
-    o << text;
-    o.flush();
-    if (!o) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error("cannot write " + target.string() + ": " + std::strerror(errno));
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) throw std::runtime_error("cannot write " + target.string() + ": " + ec.message());
+  viz::write_text_atomic(path(name), text);
 }
 
-const std::vector<std::string>& History::columns() {
-  static const std::vector<std::string> c = {
-      "cycle", "time", "eps11", "epsv", "sigma11", "sigma22", "sigma12", "sigma21", "stress_ratio",
-      "platen_stress", "couple1", "couple2", "coordination", "sliding_fraction", "rolling_slip_fraction",
-      "kinetic_energy", "unbalanced_ratio", "membrane_load_share", "area", "height"};
-  return c;
-}
+struct History::Impl {
+  viz::CsvWriter csv;
+};
 
-History::History(const fs::path& file) : file_(file) {
-  f_.reset(std::fopen(file.c_str(), "w"));
-  if (!f_) throw std::runtime_error("cannot write " + file.string() + ": " + std::strerror(errno));
-  std::fputs(
-      "# mdem history of the compression phase, one row per recording interval. SI units.\n"
-      "# Axes: paper's x1 = vertical (y in files), x2 = lateral (x). Compression positive.\n"
-      "# cycle [-] since the start of compression; time [s]; eps11 [-] platen displacement / initial height;\n"
-      "# epsv [-] (A0 - A)/A0, A the area inside platens and membranes (dilation negative);\n"
-      "# sigma11, sigma22 [Pa] contact-based stress of the inner discs (paper's sigma11 = vertical);\n"
-      "# sigma12 [Pa] = sigma(plane normal x1, force x2), sigma21 likewise; stress_ratio = sigma11/sigma22;\n"
-      "# platen_stress [Pa] mean platen load / mean width; couple1, couple2 [N/m] couple stress m_13, m_23;\n"
-      "# coordination [-] contacts per inner disc (walls, membranes included); sliding_fraction,\n"
-      "# rolling_slip_fraction [-] of touching disc-disc contacts; kinetic_energy [J/m] inner discs;\n"
-      "# unbalanced_ratio [-] mean |net force| / mean |contact force|; membrane_load_share [-] axial load\n"
-      "# carried by the membrane ends / platen load; area [m^2]; height [m].\n",
-      f_.get());
-  for (std::size_t k = 0; k < columns().size(); ++k)
-    std::fprintf(f_.get(), "%s%s", k ? "," : "", columns()[k].c_str());
-  std::fputc('\n', f_.get());
-  std::fflush(f_.get());
-}
+History::History(const fs::path& file)
+    : impl_(std::make_unique<Impl>(Impl{viz::CsvWriter(
+          file,
+          {{"cycle", "compression cycles done [-]"},
+           {"time", "time since the start of compression [s]"},
+           {"eps11", "axial strain, platen displacement / initial height [-], compression positive"},
+           {"epsv", "volumetric strain (A0 - A)/A0 [-], compression positive, dilation negative"},
+           {"sigma11", "vertical stress of the inner discs from contacts [Pa] (paper's sigma11; y-y)"},
+           {"sigma22", "lateral stress of the inner discs from contacts [Pa] (paper's sigma22; x-x)"},
+           {"sigma12", "stress on planes normal to x1, force along x2 [Pa] (y-x; not symmetrised)"},
+           {"sigma21", "stress on planes normal to x2, force along x1 [Pa] (x-y)"},
+           {"stress_ratio", "sigma11/sigma22 [-]"},
+           {"platen_stress", "mean platen load / mean specimen width [Pa]"},
+           {"couple1", "couple stress m_13 of the inner discs [N/m]"},
+           {"couple2", "couple stress m_23 of the inner discs [N/m]"},
+           {"coordination", "contacts per inner disc, walls and membranes included [-]"},
+           {"sliding_fraction", "touching disc-disc contacts at the Coulomb limit [-]"},
+           {"rolling_slip_fraction", "touching disc-disc contacts at the rolling limit [-]"},
+           {"kinetic_energy", "kinetic energy of the inner discs [J/m]"},
+           {"unbalanced_ratio", "mean |net force| / mean |contact force| of the inner discs [-]"},
+           {"membrane_load_share", "axial load through the membrane ends / total axial load [-]"},
+           {"area", "specimen area inside platens and membranes [m^2]"},
+           {"height", "distance between the platens [m]"}},
+          {" mdem history of the compression phase: one row per recording interval. SI units.",
+           " Axes: the paper's x1 is vertical (y in the files), x2 lateral (x). Compression positive."})})) {}
+
+History::~History() = default;
 
 void History::row(std::initializer_list<double> values) {
-  std::size_t k = 0;
-  for (double v : values) std::fprintf(f_.get(), "%s%.10g", k++ ? "," : "", v);
-  std::fputc('\n', f_.get());
-  if (std::fflush(f_.get()) != 0 || std::ferror(f_.get()))
-    throw std::runtime_error("cannot write " + file_.string() + ": " + std::strerror(errno));
+  impl_->csv.write_row(std::span<const double>(values.begin(), values.size()));
 }
 
-struct Snapshots::Impl {};
-Snapshots::Snapshots(const OutputFolder&, bool) : impl_(std::make_unique<Impl>()) {}
+struct Snapshots::Impl {
+  const OutputFolder& out;
+  bool contacts;
+  viz::PvdCollection particles_pvd, contacts_pvd;
+  int count = 0;
+  bool docs_written = false;
+};
+
+Snapshots::Snapshots(const OutputFolder& out, bool contacts)
+    : impl_(std::make_unique<Impl>(Impl{out, contacts, viz::PvdCollection(out.path("particles.pvd")),
+                                        viz::PvdCollection(out.path("contacts.pvd"))})) {}
 Snapshots::~Snapshots() = default;
-void Snapshots::write(const System&, const BiaxialMeasures&, double, double, double, double, double) {}
+
+void Snapshots::write(const System& sys, const BiaxialMeasures& m, double cycle, double time,
+                      double eps11, double epsv, double ratio) {
+  Impl& s = *impl_;
+  viz::FieldSet fd;
+  fd.add_scalar("cycle", cycle, "compression cycles done [-]");
+  fd.add_scalar("time", time, "time since the start of compression [s]");
+  fd.add_scalar("eps11", eps11, "axial strain [-], compression positive");
+  fd.add_scalar("epsv", epsv, "volumetric strain [-], compression positive");
+  fd.add_scalar("stress_ratio", ratio, "sigma11/sigma22 [-]");
+  fd.add_scalar("sigma11", m.sigma(1, 1), "vertical stress from contacts [Pa]");
+  fd.add_scalar("sigma22", m.sigma(0, 0), "lateral stress from contacts [Pa]");
+  char name[64];
+  std::snprintf(name, sizeof name, "particles_%04d.vtu", s.count);
+  viz::write_particles_vtu(s.out.path(name), sys.particles, fd);
+  // the series is indexed by axial strain (in %), so ParaView's time is eps11
+  s.particles_pvd.add(100.0 * eps11, name);
+  if (s.contacts) {
+    std::snprintf(name, sizeof name, "contacts_%04d.vtu", s.count);
+    viz::write_contacts_vtu(s.out.path(name), sys.particles, sys.contacts, fd);
+    s.contacts_pvd.add(100.0 * eps11, name);
+  }
+  if (!s.docs_written) {
+    const auto lines = viz::touching_contacts(sys.contacts);
+    std::string doc = "# Fields of the mdem run folder\n\nSI units; x lateral (the paper's x2), y vertical (the paper's x1);"
+                      " counter-clockwise positive; compression positive. The .pvd series are indexed"
+                      " by the axial strain eps11 in percent.\n\n## particles_NNNN.vtu (point data)\n\n" +
+                      viz::fields_doc_markdown(viz::particle_fields(sys.particles)) +
+                      "\n## contacts_NNNN.vtu (cell data)\n\n" +
+                      viz::fields_doc_markdown(viz::contact_fields(sys.particles, sys.contacts, lines)) +
+                      "\n## field data (both)\n\n" + viz::fields_doc_markdown(fd);
+    s.out.write_text("FIELDS.md", doc);
+    s.docs_written = true;
+  }
+  ++s.count;
+}
 
 }  // namespace mdem

@@ -2,7 +2,6 @@
 // history appended and flushed row by row, and the VTU snapshots with their .pvd series.
 #pragma once
 
-#include <cstdio>
 #include <filesystem>
 #include <initializer_list>
 #include <memory>
@@ -30,12 +29,12 @@ class OutputFolder {
 class History {
  public:
   explicit History(const std::filesystem::path& file);
+  ~History();
   void row(std::initializer_list<double> values);
-  static const std::vector<std::string>& columns();
 
  private:
-  std::filesystem::path file_;
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f_{nullptr, &std::fclose};
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 /// VTU snapshots of the discs (and contacts) with their .pvd series.

@@ -1,5 +1,7 @@
 #include "mdem/cell_list.hpp"
 
+#include "mdem/threading.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -68,7 +70,8 @@ inline void test_pair(const Particles& p, std::uint32_t a, std::uint32_t b, doub
 
 std::vector<PairIndex> candidate_pairs(const Particles& p, const CellList& cl, double skin) {
   const int ncell = cl.nx * cl.ny;
-  const int nthreads = omp_get_max_threads();
+  const int nthreads =
+      static_cast<std::ptrdiff_t>(p.size()) > parallel_threshold ? omp_get_max_threads() : 1;
   std::vector<std::vector<PairIndex>> parts(static_cast<std::size_t>(nthreads));
 #pragma omp parallel num_threads(nthreads)
   {

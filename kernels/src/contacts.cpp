@@ -1,5 +1,7 @@
 #include "mdem/contacts.hpp"
 
+#include "mdem/threading.hpp"
+
 #include <algorithm>
 #include <numeric>
 
@@ -136,7 +138,7 @@ void fast_pass(const ContactParams& p, const Particles& s, ContactList& cl, std:
                std::size_t end, double dt) {
   const auto n = static_cast<std::ptrdiff_t>(end - begin);
   const auto b0 = static_cast<std::ptrdiff_t>(begin);
-#pragma omp parallel for simd schedule(static)
+#pragma omp parallel for simd schedule(static) if (n > parallel_threshold)
   for (std::ptrdiff_t k = 0; k < n; ++k) one_contact<V>(p, s, cl, static_cast<std::size_t>(b0 + k), dt);
 }
 
@@ -155,7 +157,7 @@ void gather_forces(Particles& parts, const ContactList& cl) {
   const auto np = static_cast<std::ptrdiff_t>(parts.size());
   const std::uint32_t* start = cl.gather_start.data();
   const std::uint32_t* entry = cl.gather_entry.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (np > parallel_threshold)
   for (std::ptrdiff_t k = 0; k < np; ++k) {
     double fx = 0.0, fy = 0.0, tq = 0.0;
     for (std::uint32_t e = start[k]; e < start[k + 1]; ++e) {

@@ -1,5 +1,7 @@
 #include "mdem/integrate.hpp"
 
+#include "mdem/threading.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -21,7 +23,7 @@ void leapfrog_impl(Particles& p, double dt, double gamma) {
   const double* __restrict tq = p.torque.data();
   const double* __restrict im = p.inv_mass.data();
   const double* __restrict ii = p.inv_inertia.data();
-#pragma omp parallel for simd schedule(static)
+#pragma omp parallel for simd schedule(static) if (n > parallel_threshold)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     double ax = fx[k], ay = fy[k], at = tq[k];
     if constexpr (Damped) {

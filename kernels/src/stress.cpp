@@ -1,5 +1,7 @@
 #include "mdem/stress.hpp"
 
+#include "mdem/threading.hpp"
+
 #include <cmath>
 
 namespace mdem {
@@ -8,7 +10,7 @@ std::vector<DiscStress> disc_stress_sums(const Particles& p, const ContactList& 
                                          const WallContacts& wc) {
   std::vector<DiscStress> out(p.size());
   const auto np = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (np > parallel_threshold)
   for (std::ptrdiff_t kk = 0; kk < np; ++kk) {
     const auto k = static_cast<std::size_t>(kk);
     DiscStress s;

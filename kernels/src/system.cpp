@@ -1,5 +1,7 @@
 #include "mdem/system.hpp"
 
+#include "mdem/threading.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -42,7 +44,7 @@ bool System::needs_rebuild() const {
   const double* xb = x_build_.data();
   const double* yb = y_build_.data();
   double d2 = 0.0;
-#pragma omp parallel for simd reduction(max : d2) schedule(static)
+#pragma omp parallel for simd reduction(max : d2) schedule(static) if (n > parallel_threshold)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const double dx = x[k] - xb[k], dy = y[k] - yb[k];
     d2 = std::max(d2, dx * dx + dy * dy);
