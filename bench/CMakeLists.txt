@@ -11,6 +11,7 @@ add_executable(mdem_bench
   bench_contacts.cpp
   bench_contact_law.cpp
   bench_cycle.cpp
+  bench_integrate.cpp
   bench_proto_kernel.cpp
 )
 target_link_libraries(mdem_bench PRIVATE mdem_kernels benchmark::benchmark)

@@ -20,7 +20,7 @@ void BM_cell_list_build(benchmark::State& state) {
   }
   state.counters["discs/s"] = per_second(static_cast<double>(prep->particles.size()));
 }
-BENCHMARK(BM_cell_list_build)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_cell_list_build)->UseRealTime()->Apply(spread_statistics)->Unit(benchmark::kMicrosecond);
 
 // Candidate pairs from a built cell list (discs already in cell order), threads = arg 0.
 void BM_candidate_pairs(benchmark::State& state) {
@@ -39,7 +39,7 @@ void BM_candidate_pairs(benchmark::State& state) {
   state.counters["s/pair"] = seconds_per(static_cast<double>(n));
   state.counters["discs/s"] = per_second(static_cast<double>(prep->particles.size()));
 }
-BENCHMARK(BM_candidate_pairs)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_candidate_pairs)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Apply(spread_statistics)->Unit(benchmark::kMicrosecond);
 
 // Cell-list build plus candidate pairs: the neighbour search of one rebuild, threads = arg 0.
 void BM_cell_list_and_pairs(benchmark::State& state) {
@@ -58,7 +58,7 @@ void BM_cell_list_and_pairs(benchmark::State& state) {
   state.counters["pairs/s"] = per_second(static_cast<double>(n));
   state.counters["discs/s"] = per_second(static_cast<double>(prep->particles.size()));
 }
-BENCHMARK(BM_cell_list_and_pairs)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_cell_list_and_pairs)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Apply(spread_statistics)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace mdem::bench

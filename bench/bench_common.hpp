@@ -4,7 +4,9 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <string>
+#include <vector>
 
 #include "packing.hpp"
 
@@ -50,6 +52,17 @@ inline void contact_counters(benchmark::State& state, const Prepared& prep) {
   state.counters["s/pair"] = seconds_per(pairs);
   state.counters["s/touch"] = seconds_per(touch);
   state.counters["discs/s"] = per_second(static_cast<double>(prep.particles.size()));
+}
+
+/// Adds "min" and "max" to the repetition aggregates (mean, median, stddev, cv): the spread on a
+/// noisy machine. Use as ->Apply(spread_statistics).
+inline void spread_statistics(benchmark::internal::Benchmark* b) {
+  b->ComputeStatistics("min", [](const std::vector<double>& v) {
+    return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end());
+  });
+  b->ComputeStatistics("max", [](const std::vector<double>& v) {
+    return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+  });
 }
 
 }  // namespace mdem::bench

@@ -31,7 +31,7 @@ BENCHMARK(BM_pair_forces)
     ->Args({0, 0, 1})
     ->Args({5, 0, 1})
     ->ArgsProduct({{0, 5}, {1}, {1, 2}})
-    ->UseRealTime()
+    ->UseRealTime()->Apply(spread_statistics)
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -29,7 +29,7 @@ void BM_contact_list_rebuild(benchmark::State& state) {
   state.counters["pairs/s"] = per_second(static_cast<double>(prep->pairs.size()));
   state.counters["s/pair"] = seconds_per(static_cast<double>(prep->pairs.size()));
 }
-BENCHMARK(BM_contact_list_rebuild)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_contact_list_rebuild)->UseRealTime()->Apply(spread_statistics)->Unit(benchmark::kMicrosecond);
 
 // (d) The per-disc CSR gather of fx, fy, torque (3 doubles per entry, ~4.7 entries per disc).
 void BM_gather_forces(benchmark::State& state) {
@@ -44,7 +44,7 @@ void BM_gather_forces(benchmark::State& state) {
   }
   contact_counters(state, *prep);
 }
-BENCHMARK(BM_gather_forces)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_gather_forces)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Apply(spread_statistics)->Unit(benchmark::kMicrosecond);
 
 // (f) Floor, contact part: stream (i, j), read x, y, vx, vy, omega, radius of both discs, write
 // one double per contact. All twelve loads feed the result, so none can be dropped.
@@ -104,7 +104,7 @@ void BM_gather_floor(benchmark::State& state) {
 BENCHMARK(BM_gather_floor)
     ->ArgNames({"threads", "part"})
     ->ArgsProduct({{1, 2}, {0, 1, 2}})
-    ->UseRealTime()
+    ->UseRealTime()->Apply(spread_statistics)
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -25,37 +25,6 @@ namespace {
 constexpr int warmup_cycles = 10;   // the first does the initial build
 constexpr int timed_cycles = 1000;  // per repetition
 
-struct Frame {
-  std::vector<std::uint32_t> ids;
-  std::vector<double> x, y;  // m
-  void restore(Particles& p) const {
-    for (std::size_t f = 0; f < ids.size(); ++f) {
-      const std::uint32_t k = p.index_of[ids[f]];
-      p.x[k] = x[f];
-      p.y[k] = y[f];
-      p.vx[k] = 0.0;
-      p.vy[k] = 0.0;
-      p.omega[k] = 0.0;
-    }
-  }
-};
-
-Frame edge_frame(const Packing& pk, double skin) {
-  const Particles& p = pk.particles;
-  const double r_max = *std::max_element(p.radius.begin(), p.radius.end());
-  const double band = 2.0 * r_max + skin;  // m
-  Frame f;
-  for (std::uint32_t k = 0; k < p.size(); ++k) {
-    const bool edge = p.x[k] - pk.xlo < band || pk.xhi - p.x[k] < band || p.y[k] - pk.ylo < band ||
-                      pk.yhi - p.y[k] < band;
-    if (!edge) continue;
-    f.ids.push_back(p.id[k]);
-    f.x.push_back(p.x[k]);
-    f.y.push_back(p.y[k]);
-  }
-  return f;
-}
-
 // arg 0 alpha (-), arg 1 kernel (0 reference, 1 fast), arg 2 threads, arg 3 frame (0 free, 1 held)
 void BM_system_step(benchmark::State& state) {
   const Packing* pk = packing_or_skip(state);
@@ -97,7 +66,7 @@ BENCHMARK(BM_system_step)
     ->ArgsProduct({{0, 5}, {1}, {1, 2}, {1}})
     ->ArgsProduct({{5}, {1}, {1, 2}, {0}})
     ->Iterations(timed_cycles)
-    ->UseRealTime()
+    ->UseRealTime()->Apply(spread_statistics)
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

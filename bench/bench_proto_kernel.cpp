@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "bench_common.hpp"
+#include "mdem/integrate.hpp"
 #include "proto_kernel.hpp"
 
 namespace mdem::bench {
@@ -66,7 +67,97 @@ void BM_proto_pair_forces(benchmark::State& state) {
 BENCHMARK(BM_proto_pair_forces)
     ->ArgNames({"alpha", "threads"})
     ->ArgsProduct({{0, 5}, {1, 2}})
+    ->UseRealTime()->Apply(spread_statistics)
+    ->Unit(benchmark::kMicrosecond);
+
+// Gather prototypes against gather_forces(). arg 0 variant (0 library gather_forces, 1 branchless,
+// 2 packed records), arg 1 threads. "mismatch": doubles of fx, fy, torque differing in any bit
+// from gather_forces().
+void BM_proto_gather(benchmark::State& state) {
+  const Prepared* prep = prepared_or_skip(state);
+  if (!prep) return;
+  const int variant = static_cast<int>(state.range(0));
+  use_threads(state, static_cast<int>(state.range(1)));
+  const ContactList& cl = prep->contacts;
+  aligned_vector<GatherRecord> rec;
+  pack_gather_records(cl, rec);
+  auto run = [&](Particles& p) {
+    switch (variant) {
+      case 1: proto_gather_branchless(p, cl); break;
+      case 2: proto_gather_packed(p, cl, rec); break;
+      default: gather_forces(p, cl); break;
+    }
+  };
+  Particles ref = prep->particles, p = prep->particles;
+  gather_forces(ref, cl);
+  run(p);
+  double mismatch = 0;
+  for (std::size_t k = 0; k < p.size(); ++k)
+    mismatch += (std::memcmp(&p.fx[k], &ref.fx[k], sizeof(double)) != 0) +
+                (std::memcmp(&p.fy[k], &ref.fy[k], sizeof(double)) != 0) +
+                (std::memcmp(&p.torque[k], &ref.torque[k], sizeof(double)) != 0);
+  for (auto _ : state) {
+    run(p);
+    benchmark::DoNotOptimize(p.fx.data());
+    benchmark::ClobberMemory();
+  }
+  contact_counters(state, *prep);
+  state.counters["mismatch"] = mismatch;
+}
+BENCHMARK(BM_proto_gather)
+    ->ArgNames({"variant", "threads"})
+    ->ArgsProduct({{0, 1, 2}, {1, 2}})
+    ->UseRealTime()->Apply(spread_statistics)
+    ->Unit(benchmark::kMicrosecond);
+
+// What a cycle costs with both prototypes: the neighbour check (the max displacement since the
+// build, as System does), proto_pair_forces, proto_gather_branchless, leapfrog, and the held
+// edge frame of BM_system_step/frame:1. It never rebuilds: System rebuilds twice in these 1000
+// cycles (the tangential history starts at zero, so the packing relaxes a little; "max_move" is
+// the largest displacement, against skin/2 = 5e-4 m), which costs it ~2 x 8 ms / 1000 = 16 us a
+// cycle on average, not included here.
+// Compare with BM_system_step/alpha:A/fast:1/threads:T/frame:1. arg 0 alpha, arg 1 threads.
+void BM_proto_cycle(benchmark::State& state) {
+  const Prepared* prep = prepared_or_skip(state);
+  const Packing* pk = packing_or_skip(state);
+  if (!prep || !pk) return;
+  const double alpha = static_cast<double>(state.range(0));
+  use_threads(state, static_cast<int>(state.range(1)));
+  const SystemParams sp = table1_system(alpha, Kernel::fast);
+  const LawVariant v = variant_for(sp.specimen);
+  Particles p = prep->particles;
+  ContactList cl = prep->contacts;
+  const Frame frame = edge_frame(*pk, sp.skin);
+  frame.restore(p);
+  const aligned_vector<double> xb(p.x), yb(p.y);
+  const auto n = static_cast<std::ptrdiff_t>(p.size());
+  double moved = 0;
+  for (auto _ : state) {
+    const double* __restrict x = p.x.data();
+    const double* __restrict y = p.y.data();
+    double d2 = 0.0;
+#pragma omp parallel for simd reduction(max : d2) schedule(static)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+      const double dx = x[k] - xb[static_cast<std::size_t>(k)], dy = y[k] - yb[static_cast<std::size_t>(k)];
+      d2 = std::max(d2, dx * dx + dy * dy);
+    }
+    moved = std::max(moved, d2);
+    proto_pair_forces(sp.specimen, v, p, cl, 0, cl.size(), sp.dt);
+    proto_gather_branchless(p, cl);
+    leapfrog(p, sp.dt, 0.0);
+    frame.restore(p);
+    benchmark::ClobberMemory();
+  }
+  contact_counters(state, *prep);
+  state.counters["max_move"] = std::sqrt(moved);  // m
+  state.counters["touching"] = static_cast<double>(cl.touching_count(0, cl.size()));
+}
+BENCHMARK(BM_proto_cycle)
+    ->ArgNames({"alpha", "threads"})
+    ->ArgsProduct({{0, 5}, {1, 2}})
+    ->Iterations(1000)
     ->UseRealTime()
+    ->Apply(spread_statistics)
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -186,4 +186,31 @@ const Prepared* prepared(std::string& error) {
   return &prep;
 }
 
+void Frame::restore(Particles& p) const {
+  for (std::size_t f = 0; f < ids.size(); ++f) {
+    const std::uint32_t k = p.index_of[ids[f]];
+    p.x[k] = x[f];
+    p.y[k] = y[f];
+    p.vx[k] = 0.0;
+    p.vy[k] = 0.0;
+    p.omega[k] = 0.0;
+  }
+}
+
+Frame edge_frame(const Packing& pk, double skin) {
+  const Particles& p = pk.particles;
+  const double r_max = *std::max_element(p.radius.begin(), p.radius.end());
+  const double band = 2.0 * r_max + skin;  // m
+  Frame f;
+  for (std::uint32_t k = 0; k < p.size(); ++k) {
+    const bool edge = p.x[k] - pk.xlo < band || pk.xhi - p.x[k] < band || p.y[k] - pk.ylo < band ||
+                      pk.yhi - p.y[k] < band;
+    if (!edge) continue;
+    f.ids.push_back(p.id[k]);
+    f.x.push_back(p.x[k]);
+    f.y.push_back(p.y[k]);
+  }
+  return f;
+}
+
 }  // namespace mdem::bench

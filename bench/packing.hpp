@@ -56,4 +56,14 @@ struct Prepared {
 /// Built once from packing(). Returns nullptr and sets `error` if the packing cannot be read.
 const Prepared* prepared(std::string& error);
 
+/// The discs within 2 r_max + skin of the LAMMPS box edges (those that had periodic partners),
+/// with their initial positions. restore() puts them back there at rest: held after every step,
+/// they confine the interior in the packing's static state (bench_cycle.cpp explains why).
+struct Frame {
+  std::vector<std::uint32_t> ids;
+  std::vector<double> x, y;  // m
+  void restore(Particles& p) const;
+};
+Frame edge_frame(const Packing& pk, double skin);
+
 }  // namespace mdem::bench

@@ -2,7 +2,9 @@
 // folded into kernels/src/contacts.cpp (fast_pass / one_contact) once measured. Same law, same
 // arithmetic in the same order as contact_law<V>() + disc_disc_geometry(), so the results match
 // the reference kernel bit for bit when the compiler does not contract a*b+c into an FMA
-// differently (checked by bench_proto_kernel.cpp).
+// differently (checked by bench_proto_kernel.cpp). It follows the law as being revised in
+// kernels/ at the time of writing: effective_mass() for bodies of infinite mass, and no rolling
+// element when the moment limit is 0.
 //
 // Changes against the kernel's fast_pass:
 //  1. raw __restrict pointers for every array, taken outside the loop: the uint8_t `state` store
@@ -15,7 +17,9 @@
 //  5. the loop body written in the loop: both compilers refused to inline one_contact<V> into
 //     the OpenMP loop ("too costly"), which alone blocks vectorisation;
 //  6. `omp parallel` + a hand-computed static block per thread + `omp simd` on it, instead of
-//     `omp parallel for simd` (clang cannot count the iterations of the latter here).
+//     `omp parallel for simd` (clang cannot count the iterations of the latter here), with every
+//     pointer and parameter a local of the parallel region;
+//  7. the state bits built with bitwise operations on the bools (clang: && fails on rolling).
 #pragma once
 
 #include <cmath>
@@ -90,7 +94,9 @@ void proto_fast_pass(const ContactParams& p, const Particles& s, ContactList& cl
     const double dvx = vx[b] - vx[a], dvy = vy[b] - vy[a];
     const double wi = w[a], wj = w[b];
     const double mi = 1.0 / im[a], mj = 1.0 / im[b];
-    const double m_eff = mi * mj / (mi + mj);
+    // effective_mass(): a body of infinite mass (inv_mass = 0) acts like a wall
+    const bool inf_i = std::isinf(mi), inf_j = std::isinf(mj);
+    const double m_eff = inf_i ? (inf_j ? 0.0 : mj) : (inf_j ? mi : mi * mj / (mi + mj));
     const bool touching = delta > 0.0;
 
     const double tx = -ny, ty = nx;
@@ -139,6 +145,11 @@ void proto_fast_pass(const ContactParams& p, const Particles& s, ContactList& cl
       if constexpr (V.damping) m_stick -= eta_r * wr;
       tr = rslip ? tr_slip : tr;
       mom = rslip ? -kr * tr_slip : m_stick;
+      // no rolling element when the limit is 0 (alpha = M_c = 0): free rolling
+      const bool element = moment_limit > 0.0;
+      rslip = element & rslip;
+      tr = element ? tr : 0.0;
+      mom = element ? mom : 0.0;
     }
 
     // an open contact carries nothing and forgets
@@ -154,8 +165,11 @@ void proto_fast_pass(const ContactParams& p, const Particles& s, ContactList& cl
     fy_[c] = fn * ny + ft * nx;
     ti_[c] = touching ? -arm_i * ft + mom : 0.0;
     tj_[c] = touching ? -arm_j * ft - mom : 0.0;
-    st_[c] = static_cast<std::uint8_t>((touching ? 1 : 0) | ((touching && sliding) ? 2 : 0) |
-                                       ((touching && rslip) ? 4 : 0));
+    // bitwise, not &&/?: : clang otherwise fails on the rolling variants ("cannot identify array
+    // bounds")
+    st_[c] = static_cast<std::uint8_t>(static_cast<int>(touching) |
+                                       (static_cast<int>(touching & sliding) << 1) |
+                                       (static_cast<int>(touching & rslip) << 2));
   }
   }
 }
@@ -165,6 +179,88 @@ inline void proto_pair_forces(const ContactParams& p, LawVariant v, const Partic
                               ContactList& cl, std::size_t begin, std::size_t end, double dt) {
   if (begin >= end) return;
   dispatch_variant(v, [&]<LawVariant V>() { proto_fast_pass<V>(p, parts, cl, begin, end, dt); });
+}
+
+}  // namespace mdem::bench
+
+namespace mdem::bench {
+
+/// Gather prototype 1: gather_forces() with raw __restrict pointers and without the branch on the
+/// side of the disc (a sign and a select instead). Same sums in the same order: bitwise equal
+/// (x + (-v) == x - v in IEEE arithmetic).
+inline void proto_gather_branchless(Particles& parts, const ContactList& cl) {
+  const auto np = static_cast<std::ptrdiff_t>(parts.size());
+#pragma omp parallel
+  {
+    const std::uint32_t* __restrict start = cl.gather_start.data();
+    const std::uint32_t* __restrict entry = cl.gather_entry.data();
+    const double* __restrict cfx = cl.fx.data();
+    const double* __restrict cfy = cl.fy.data();
+    const double* __restrict cti = cl.torque_i.data();
+    const double* __restrict ctj = cl.torque_j.data();
+    double* __restrict pfx = parts.fx.data();
+    double* __restrict pfy = parts.fy.data();
+    double* __restrict ptq = parts.torque.data();
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t k = 0; k < np; ++k) {
+      double fx = 0.0, fy = 0.0, tq = 0.0;
+      const std::uint32_t e1 = start[k + 1];
+      for (std::uint32_t e = start[k]; e < e1; ++e) {
+        const std::uint32_t c = entry[e] >> 1;
+        const bool is_j = (entry[e] & 1u) != 0;
+        const double sign = is_j ? 1.0 : -1.0;
+        fx += sign * cfx[c];
+        fy += sign * cfy[c];
+        tq += is_j ? ctj[c] : cti[c];
+      }
+      pfx[k] = fx;
+      pfy[k] = fy;
+      ptq[k] = tq;
+    }
+  }
+}
+
+/// Gather prototype 2: the contact pass also writes, per contact, one 32-byte record
+/// {fx, fy, torque_i, torque_j} (here copied from the ContactList's arrays outside the timed
+/// region), so that each gather entry touches one half cache line instead of three arrays.
+struct alignas(32) GatherRecord {
+  double fx, fy, ti, tj;  // N, N, N m, N m
+};
+
+inline void pack_gather_records(const ContactList& cl, aligned_vector<GatherRecord>& rec) {
+  rec.resize(cl.size());
+  for (std::size_t c = 0; c < cl.size(); ++c)
+    rec[c] = GatherRecord{cl.fx[c], cl.fy[c], cl.torque_i[c], cl.torque_j[c]};
+}
+
+inline void proto_gather_packed(Particles& parts, const ContactList& cl,
+                                const aligned_vector<GatherRecord>& rec) {
+  const auto np = static_cast<std::ptrdiff_t>(parts.size());
+#pragma omp parallel
+  {
+    const std::uint32_t* __restrict start = cl.gather_start.data();
+    const std::uint32_t* __restrict entry = cl.gather_entry.data();
+    const GatherRecord* __restrict r = rec.data();
+    double* __restrict pfx = parts.fx.data();
+    double* __restrict pfy = parts.fy.data();
+    double* __restrict ptq = parts.torque.data();
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t k = 0; k < np; ++k) {
+      double fx = 0.0, fy = 0.0, tq = 0.0;
+      const std::uint32_t e1 = start[k + 1];
+      for (std::uint32_t e = start[k]; e < e1; ++e) {
+        const GatherRecord& g = r[entry[e] >> 1];
+        const bool is_j = (entry[e] & 1u) != 0;
+        const double sign = is_j ? 1.0 : -1.0;
+        fx += sign * g.fx;
+        fy += sign * g.fy;
+        tq += is_j ? g.tj : g.ti;
+      }
+      pfx[k] = fx;
+      pfy[k] = fy;
+      ptq[k] = tq;
+    }
+  }
 }
 
 }  // namespace mdem::bench
