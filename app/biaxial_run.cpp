@@ -266,6 +266,7 @@ void prepare_reference(System& sys, const Scene& sc, Progress& progress, Log& lo
   ms.density = sc.membrane.density;
   ms.k_link = sc.membrane.k_link;
   ms.damping_ratio = sc.membrane.damping_ratio;
+  ms.local_damping = sc.membrane.local_damping;
   ms.pressure = sc.loading.confining_pressure;
   attach_membranes(sys, ms);
   ContactParams consolidation = specimen_law(sc);

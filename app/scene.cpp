@@ -70,6 +70,7 @@ const std::array kFields = {
     MDEM_FIELD(membrane, density, "kg/m^3", "chain disc density"),
     MDEM_FIELD(membrane, k_link, "N/m", "link stiffness"),
     MDEM_FIELD(membrane, damping_ratio, "-", "link dashpot, fraction of critical"),
+    MDEM_FIELD(membrane, local_damping, "-", "Cundall local damping of the chain discs"),
 
     MDEM_FIELD(loading, confining_pressure, "Pa", "p0"),
     MDEM_FIELD(loading, cycles, "-", "compression cycles to the final axial strain"),
@@ -573,6 +574,7 @@ void validate(const Scene& s) {
   positive("membrane.density", m.density);
   positive("membrane.k_link", m.k_link);
   unit_interval("membrane.damping_ratio", m.damping_ratio);
+  unit_interval("membrane.local_damping", m.local_damping);
 
   const auto& l = s.loading;
   positive("loading.confining_pressure", l.confining_pressure);

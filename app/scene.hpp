@@ -51,6 +51,7 @@ struct Scene {
     double density = 2600.0;       // kg/m^3
     double k_link = 1.0e6;         // N/m, link stiffness
     double damping_ratio = 0.05;   // -, link dashpot
+    double local_damping = 0.7;    // -, Cundall local damping of the chain discs (a boundary device)
     friend bool operator==(const Membrane&, const Membrane&) = default;
   } membrane;
 

@@ -119,7 +119,7 @@ void save_state(const std::filesystem::path& file, const System& sys, const Stat
   for (const MembraneChain& m : sys.membranes) {
     w.vec(m.ids); w.vec(m.rest);
     w.pod(m.k_link); w.pod(m.damping_ratio); w.pod(m.pressure); w.pod(m.inside);
-    w.pod(m.closed); w.pod(m.wall_first); w.pod(m.wall_last); w.pod(m.tension_only); w.pod(m.surface_offset);
+    w.pod(m.closed); w.pod(m.wall_first); w.pod(m.wall_last); w.pod(m.tension_only); w.pod(m.surface_offset); w.pod(m.local_damping);
   }
   w.pod<std::uint64_t>(meta.size());
   for (const auto& [k, v] : meta) {
@@ -219,6 +219,7 @@ StateMeta load_state(const std::filesystem::path& file, System& sys) {
     m.inside = r.pod<int>(); m.closed = r.pod<bool>(); m.wall_first = r.pod<int>(); m.wall_last = r.pod<int>();
     m.tension_only = r.pod<bool>();
     m.surface_offset = r.pod<double>();
+    m.local_damping = r.pod<double>();
     for (auto id : m.ids) if (id >= np) r.fail("inconsistent membrane ids");
   }
   StateMeta meta;

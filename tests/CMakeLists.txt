@@ -6,6 +6,7 @@ include(GoogleTest)
 function(mdem_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE MDEM_SOURCE_DIR_FALLBACK="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "MDEM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
 

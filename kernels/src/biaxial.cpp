@@ -110,6 +110,7 @@ void attach_membranes(System& sys, const MembraneSpec& m) {
     c.k_link = m.k_link;
     c.damping_ratio = m.damping_ratio;
     c.pressure = m.pressure;
+    c.local_damping = m.local_damping;
     c.inside = side == 0 ? +1 : -1;
     c.wall_first = wall_bottom;
     c.wall_last = wall_top;

@@ -79,12 +79,13 @@ Link link_between(const Particles& p, std::uint32_t a, std::uint32_t b, double r
 }
 }  // namespace
 
-void MembraneChain::apply(Particles& p) const {
+void MembraneChain::apply(Particles& p) {
   const std::size_t n = ids.size();
   if (n < 2) return;
   const std::size_t nlinks = closed ? n : n - 1;
   for (std::size_t k = 0; k < nlinks; ++k) {
     const std::uint32_t a = p.index_of[ids[k]], b = p.index_of[ids[(k + 1) % n]];
+    if (tension_only) rest[k] = std::min(rest[k], std::hypot(p.x[b] - p.x[a], p.y[b] - p.y[a]));
     const Link l = link_between(p, a, b, rest[k], k_link, damping_ratio, tension_only);
     p.fx[a] += l.force * l.ux;
     p.fy[a] += l.force * l.uy;
@@ -102,6 +103,16 @@ void MembraneChain::apply(Particles& p) const {
     // inside = +1: rotate the chord by -90 deg, (cx, cy) -> (cy, -cx)
     p.fx[self] += s * cy;
     p.fy[self] -= s * cx;
+  }
+}
+
+void MembraneChain::damp(Particles& p) const {
+  if (!(local_damping > 0.0)) return;
+  auto sgn = [](double v) { return v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0); };
+  for (const std::uint32_t id : ids) {
+    const std::uint32_t k = p.index_of[id];
+    p.fx[k] -= local_damping * std::abs(p.fx[k]) * sgn(p.vx[k]);
+    p.fy[k] -= local_damping * std::abs(p.fy[k]) * sgn(p.vy[k]);
   }
 }
 

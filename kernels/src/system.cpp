@@ -68,7 +68,7 @@ void System::compute_forces() {
               contacts.n_specimen, contacts.size(), dt, params.kernel);
   gather_forces(particles, contacts);
   wall_contacts.apply(particles, walls, dt);
-  for (const MembraneChain& m : membranes) m.apply(particles);
+  for (MembraneChain& m : membranes) m.apply(particles);
 
   // the load the membrane end discs pass to the walls they are tied to
   end_load_.assign(walls.size(), 0.0);
@@ -83,6 +83,7 @@ void System::compute_forces() {
       end_load_[static_cast<std::size_t>(w)] -= particles.fx[k] * wall.nx + particles.fy[k] * wall.ny;
     }
   }
+  for (const MembraneChain& m : membranes) m.damp(particles);
 }
 
 void System::apply_end_constraints() {

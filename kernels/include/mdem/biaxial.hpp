@@ -68,6 +68,7 @@ struct MembraneSpec {
   double k_link = 1.0e6;        // N/m
   double damping_ratio = 0.05;  // -
   double pressure = 1.32e5;     // Pa
+  double local_damping = 0.7;   // -, of the chain discs
 };
 
 /// Replaces the side walls by two membranes of touching discs along the current side-wall lines,

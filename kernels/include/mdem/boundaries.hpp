@@ -41,8 +41,8 @@ struct WallContacts {
   [[nodiscard]] std::size_t touching(std::uint32_t w) const;
 };
 
-/// A membrane: discs linked in a chain. Links are linear springs with a dashpot, in tension only by
-/// default; each disc carries the pressure over half of each adjacent segment along the inward
+/// A membrane: discs linked in a chain. Links are linear springs with a dashpot, resisting only
+/// stretching by default; each disc carries the pressure over half of each adjacent segment along the inward
 /// chord normal, F_k = p t (1/2) R(x_{k+1} - x_{k-1}), R the rotation towards the inside.
 struct MembraneChain {
   std::vector<std::uint32_t> ids;  // chain order
@@ -54,15 +54,23 @@ struct MembraneChain {
                                    // deg; a left membrane running bottom -> top), -1: to the left
                                    // (a right membrane running bottom -> top, a CCW closed ring)
   bool closed = false;             // last disc linked back to the first
-  bool tension_only = false;       // links carry tension only: a membrane wrinkles rather than
-                                   // carrying axial compression (shortened links let their discs
-                                   // overlap, which is the chain "shrinking")
+  bool tension_only = true;        // links resist stretching only: a shortened link takes its new
+                                   // length as its rest length, so the chain shrinks freely and
+                                   // never stores compression (a membrane wrinkles rather than
+                                   // carrying axial load); false: linear in tension and compression
   int wall_first = -1, wall_last = -1;  // walls whose vertical motion the end discs follow (-1: free)
+  double local_damping = 0.7;      // -, Cundall local damping of the chain discs' motion: the chain
+                                   // is a boundary device, not material; without it its discs rock
+                                   // for a long time in the grooves of the specimen surface
   double surface_offset = 0.0;     // m, inward distance from the chain's centre line to the
                                    // specimen surface it loads (for the specimen area); 0: radius
 
-  /// Adds link and pressure forces to the discs of the chain.
-  void apply(Particles& p) const;
+  /// Adds link and pressure forces to the discs of the chain (and shortens the rest lengths of
+  /// shortened links when tension_only).
+  void apply(Particles& p);
+  /// Cundall local damping of the chain discs: F -= local_damping |F| sign(v), per component, on
+  /// the total force. Call once all forces are in.
+  void damp(Particles& p) const;
   /// Sets every rest length to the current spacing.
   void reset_rest_lengths(const Particles& p);
   /// Link force (N, tension positive) of link k.

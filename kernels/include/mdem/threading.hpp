@@ -7,6 +7,8 @@
 
 namespace mdem {
 
-inline constexpr std::ptrdiff_t parallel_threshold = 4096;  // loop items (discs or contacts)
+/// Loop items (discs or contacts) below which a loop runs on one thread. Tests set it to 0 to
+/// thread small systems; nothing else should change it.
+inline std::ptrdiff_t parallel_threshold = 4096;
 
 }  // namespace mdem

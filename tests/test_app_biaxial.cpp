@@ -1,0 +1,196 @@
+// The main job end to end on a small specimen: generation is seeded, the reference assembly is
+// consolidated to p0, the compression run finishes with sensible numbers, and the whole run is
+// bit-identical on 1 and 2 threads.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "biaxial_run.hpp"
+#include "mdem/biaxial.hpp"
+#include "mdem/threading.hpp"
+#include "scene.hpp"
+#include "state_io.hpp"
+
+namespace fs = std::filesystem;
+using namespace mdem;
+
+namespace {
+
+fs::path source_dir() {
+  const char* s = std::getenv("MDEM_SOURCE_DIR");
+  return s ? fs::path(s) : fs::path(MDEM_SOURCE_DIR_FALLBACK);
+}
+
+std::string slurp(const fs::path& f) {
+  std::ifstream in(f, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("mdem_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+Scene small_scene(const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> sets = {"output.record_every=200"};
+  sets.insert(sets.end(), extra.begin(), extra.end());
+  return load_scene(source_dir() / "scenes" / "small_biaxial.toml", sets);
+}
+
+/// The numeric rows of a history.csv (comment and header lines dropped).
+std::vector<std::vector<double>> rows(const fs::path& f) {
+  std::ifstream in(f);
+  std::string line;
+  std::vector<std::vector<double>> out;
+  bool header = false;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (!header) {
+      header = true;
+      continue;
+    }
+    std::vector<double> r;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) r.push_back(std::stod(cell));
+    out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(BiaxialGeneration, SameSeedSameSpecimenBitForBit) {
+  SpecimenSpec s;
+  s.count = 400;
+  s.width = 0.15;
+  s.height = 0.15 * 1.85 / 0.85 * 0.6;
+  s.seed = 7;
+  const DiscSet a = random_discs(s), b = random_discs(s);
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.y, b.y);
+  EXPECT_EQ(a.r, b.r);
+  s.seed = 8;
+  const DiscSet c = random_discs(s);
+  EXPECT_NE(a.x, c.x);
+  // equal numbers of each radius, no overlap at the placement scale, inside the frame
+  const auto counts = radius_counts(s);
+  EXPECT_EQ(counts, (std::vector<std::size_t>{134, 133, 133}));
+  for (std::size_t i = 0; i < a.x.size(); ++i) {
+    const double ri = a.r[i] * s.initial_scale;
+    EXPECT_GE(a.x[i], ri);
+    EXPECT_LE(a.x[i], s.width - ri);
+    for (std::size_t j = i + 1; j < a.x.size(); ++j) {
+      const double rj = a.r[j] * s.initial_scale;
+      ASSERT_GE(std::hypot(a.x[i] - a.x[j], a.y[i] - a.y[j]), ri + rj) << i << " " << j;
+    }
+  }
+}
+
+TEST(BiaxialRun, SmallSpecimenConsolidatesAndShearsWithSensibleNumbers) {
+  const fs::path dir = fresh_dir("run");
+  const Scene sc = small_scene({"run.cache=\"" + (dir / "cache").string() + "\""});
+  RunOptions opt;
+  opt.out = dir / "out";
+  opt.progress = 0;
+  opt.scene_text = to_toml(sc);
+  ASSERT_EQ(run_scene(sc, opt), 0);
+  for (const char* f : {"history.csv", "summary.json", "scene.toml", "particles.pvd", "contacts.pvd",
+                        "particles_0000.vtu", "reference.state", "final.state", "FIELDS.md"})
+    EXPECT_TRUE(fs::exists(opt.out / f)) << f;
+
+  const auto h = rows(opt.out / "history.csv");
+  ASSERT_GT(h.size(), 10u);
+  const double p0 = sc.loading.confining_pressure;
+  // the reference assembly: sigma11 at p0 (stress_tolerance), sigma22 within lateral_tolerance
+  EXPECT_NEAR(h.front()[4] / p0, 1.0, 2 * sc.preparation.stress_tolerance);
+  EXPECT_NEAR(h.front()[5] / p0, 1.0, sc.preparation.lateral_tolerance);
+  // sigma11 rises well above p0: a frictional specimen (mu = 0.49, alpha = 5) reaches a stress
+  // ratio above 2 (2D discs, [model-notes 7]: 2-2.6 without rolling resistance, more with it).
+  // The contact-based sigma22 never drops below the membranes' p0 (the frictional platens add
+  // confinement at the ends, so the volume average is at or above p0).
+  double peak = 0, epsv_min = 1, epsv_max = -1;
+  for (const auto& r : h) {
+    EXPECT_GT(r[5] / p0, 0.97) << "sigma22 at eps11 = " << r[2];
+    peak = std::max(peak, r[8]);
+    epsv_min = std::min(epsv_min, r[3]);
+    epsv_max = std::max(epsv_max, r[3]);
+  }
+  EXPECT_GT(peak, 2.0);
+  // a dense specimen: compressive first, then dilatant (the paper's Fig. 6)
+  EXPECT_GT(epsv_max, 5e-4);
+  EXPECT_LT(h.back()[3], 0.0);
+  EXPECT_LT(h.back()[3], epsv_max - 1e-3);
+  // axial strain reaches the scene's target at the last row
+  EXPECT_NEAR(h.back()[2], sc.loading.axial_strain, 1e-9);
+  // the membranes carry a small share of the axial load (about one disc width per end disc)
+  for (const auto& r : h) EXPECT_LT(r[17], 0.12);
+  fs::remove_all(dir);
+}
+
+TEST(BiaxialRun, OneAndTwoThreadsGiveBitIdenticalRuns) {
+  const fs::path dir = fresh_dir("threads");
+  const auto threshold = parallel_threshold;
+  parallel_threshold = 0;  // thread every loop, even for this small specimen
+  std::string hist[2], state[2];
+  for (int t = 0; t < 2; ++t) {
+    const Scene sc = small_scene({"run.threads=" + std::to_string(t + 1),
+                                  "run.cache=\"" + (dir / ("cache" + std::to_string(t))).string() + "\"",
+                                  "loading.cycles=3000"});
+    RunOptions opt;
+    opt.out = dir / ("out" + std::to_string(t));
+    opt.progress = 0;
+    opt.scene_text = to_toml(sc);
+    ASSERT_EQ(run_scene(sc, opt), 0);
+    hist[t] = slurp(opt.out / "history.csv");
+    state[t] = slurp(opt.out / "final.state");
+  }
+  omp_set_num_threads(omp_get_num_procs());
+  parallel_threshold = threshold;
+  EXPECT_FALSE(hist[0].empty());
+  EXPECT_EQ(hist[0], hist[1]);
+  EXPECT_EQ(state[0], state[1]);
+  fs::remove_all(dir);
+}
+
+TEST(BiaxialRun, ExistingOutputFolderIsRefusedWithoutForce) {
+  const fs::path dir = fresh_dir("exists");
+  std::ofstream(dir / "keep.txt") << "x";
+  const Scene sc = small_scene();
+  RunOptions opt;
+  opt.out = dir;
+  opt.progress = 0;
+  EXPECT_THROW(run_scene(sc, opt), std::runtime_error);
+  EXPECT_TRUE(fs::exists(dir / "keep.txt"));
+  fs::remove_all(dir);
+}
+
+TEST(StateFile, RoundTripAndCorruptionIsRefused) {
+  System sys;
+  sys.particles.add(0.0, 0.0, 0.005, 2600);
+  sys.particles.add(0.0099, 0.0, 0.005, 2600);
+  sys.step();
+  const fs::path dir = fresh_dir("state");
+  save_state(dir / "s.state", sys, {{"answer", 42.0}});
+  System back;
+  const StateMeta meta = load_state(dir / "s.state", back);
+  EXPECT_EQ(meta.at("answer"), 42.0);
+  EXPECT_EQ(back.particles.x, sys.particles.x);
+  EXPECT_EQ(back.contacts.u_s, sys.contacts.u_s);
+  std::string bytes = slurp(dir / "s.state");
+  bytes[bytes.size() / 2] ^= 0x40;
+  std::ofstream(dir / "bad.state", std::ios::binary) << bytes;
+  System bad;
+  EXPECT_THROW(load_state(dir / "bad.state", bad), std::runtime_error);
+  std::ofstream(dir / "foreign.state", std::ios::binary) << "not a state file at all";
+  EXPECT_THROW(load_state(dir / "foreign.state", bad), std::runtime_error);
+  fs::remove_all(dir);
+}
