@@ -1,0 +1,144 @@
+// Shared test fixtures: seeded packings of discs in a box of four walls, and helpers to compare
+// two systems disc by disc (by id) and contact by contact (by key). Not a test file itself
+// (tests/CMakeLists.txt builds test_*.cpp only).
+#pragma once
+
+#include <omp.h>
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <random>
+#include <tuple>
+#include <vector>
+
+#include "mdem/system.hpp"
+
+namespace mdem::test {
+
+/// Table 1 contact parameters, with rolling resistance alpha.
+inline ContactParams table1(double alpha) {
+  ContactParams c;
+  c.kn = 1.0e8;    // N/m
+  c.ks = 1.0e7;    // N/m
+  c.kr = 7.0e2;    // N m/rad
+  c.damping_ratio = 0.05;
+  c.eta_r = 1.0e-2;  // N m s/rad
+  c.mu = 0.49;
+  c.alpha = alpha;
+  return c;
+}
+
+struct BoxSpec {
+  int nx = 20, ny = 20;               // discs per row, rows
+  double r_max = 5e-3;                // m, largest radius
+  double spread = 4e-5;               // m, radii uniform in [r_max - spread, r_max]
+  double squeeze = 2e-5;              // m, lattice spacing 2 r_max - squeeze (largest overlap)
+  double v_rand = 0.3;                // m/s, uniform random velocity components in +-v_rand
+  double w_rand = 30.0;               // rad/s, uniform random spin in +-w_rand
+  int chain_row = -1;                 // >= 0: that row is a linked membrane chain (Group left)
+  double alpha = 1.0;                 // specimen rolling resistance
+  bool side_walls = true;             // false: only floor and lid, the packing can spread sideways
+  double lid_speed = 0.0;             // m/s, the lid (wall 1) moves down at this speed
+  unsigned seed = 1;
+};
+
+/// A dense, slightly polydisperse packing: discs on a triangular lattice (odd rows shifted by half
+/// a spacing) whose spacing is a little below the largest diameter, so that about half the
+/// neighbour pairs overlap by up to `squeeze` and the rest have gaps of a few squeezes; random
+/// velocities and spins make them rattle, collide, slide and roll in their cages. A box of four
+/// walls (or only floor and lid) touches the outermost discs; the walls touch every group. A
+/// moving lid squeezes the packing out sideways: contacts then open, close and slide all the time.
+inline System make_box(const BoxSpec& b) {
+  System s;
+  std::mt19937_64 rng(b.seed);
+  std::uniform_real_distribution<double> ur(b.r_max - b.spread, b.r_max), uv(-b.v_rand, b.v_rand),
+      uw(-b.w_rand, b.w_rand);
+  const double spacing = 2.0 * b.r_max - b.squeeze;
+  const double row = spacing * std::sqrt(3.0) / 2.0;
+  MembraneChain chain;
+  for (int j = 0; j < b.ny; ++j)
+    for (int i = 0; i < b.nx; ++i) {
+      const double x = (i + 0.5 + 0.5 * (j % 2)) * spacing;
+      const double y = b.r_max - 0.5 * b.squeeze + j * row;  // overlaps floor and lid by squeeze/2
+      std::uint32_t id;
+      if (j == b.chain_row) {
+        id = s.particles.add(x, y, 0.5 * spacing, 2600.0, Group::membrane_left, i);
+        chain.ids.push_back(id);
+      } else {
+        id = s.particles.add(x, y, ur(rng), 2600.0);
+      }
+      s.particles.vx[id] = uv(rng);
+      s.particles.vy[id] = uv(rng);
+      s.particles.omega[id] = uw(rng);
+    }
+  const double w = (b.nx + 0.5) * spacing, h = 2.0 * b.r_max - b.squeeze + (b.ny - 1) * row;
+  const ContactParams wall_law = [] {
+    ContactParams c = table1(0.0);
+    c.mu = 0.36;
+    return c;
+  }();
+  auto wall = [&](double px, double py, double nx, double ny) {
+    WallSpec ws;
+    ws.wall.px = px;
+    ws.wall.py = py;
+    ws.wall.nx = nx;
+    ws.wall.ny = ny;
+    ws.law = wall_law;
+    ws.groups = 0b111;
+    s.walls.push_back(ws);
+  };
+  wall(0.0, 0.0, 0.0, 1.0);
+  wall(0.0, h, 0.0, -1.0);
+  s.walls.back().wall.vy = -b.lid_speed;
+  if (b.side_walls) {
+    wall(0.0, 0.0, 1.0, 0.0);
+    wall(w, 0.0, -1.0, 0.0);
+  }
+  if (!chain.ids.empty()) {
+    chain.reset_rest_lengths(s.particles);
+    chain.k_link = 1.0e6;
+    s.membranes.push_back(chain);
+  }
+  s.params.specimen = table1(b.alpha);
+  s.params.boundary = table1(0.0);
+  s.params.boundary.mu = 0.0;
+  s.params.dt = 1.0e-5;
+  s.params.skin = 1.0e-3;
+  return s;
+}
+
+inline bool same_bits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+
+/// Per-contact record, by key.
+struct ContactRecord {
+  double u_s, theta_r, fn, ft, moment, fx, fy, torque_i, torque_j;
+  std::uint8_t state;
+};
+inline std::map<std::uint64_t, ContactRecord> contacts_by_key(const ContactList& cl) {
+  std::map<std::uint64_t, ContactRecord> m;
+  for (std::size_t c = 0; c < cl.size(); ++c)
+    m[cl.key[c]] = {cl.u_s[c], cl.theta_r[c], cl.fn[c], cl.ft[c], cl.moment[c], cl.fx[c],
+                    cl.fy[c], cl.torque_i[c], cl.torque_j[c], cl.state[c]};
+  return m;
+}
+inline std::map<std::pair<std::uint32_t, std::uint32_t>, WallContacts::Entry> wall_contacts_by_id(
+    const WallContacts& wc) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, WallContacts::Entry> m;
+  for (const auto& e : wc.entries) m[{e.wall, e.id}] = e;
+  return m;
+}
+
+/// Runs with the given number of OpenMP threads for the scope.
+struct Threads {
+  int previous = omp_get_max_threads();
+  explicit Threads(int n) { omp_set_num_threads(n); }
+  ~Threads() { omp_set_num_threads(previous); }
+  Threads(const Threads&) = delete;
+  Threads& operator=(const Threads&) = delete;
+};
+
+}  // namespace mdem::test

@@ -1,0 +1,441 @@
+// Tests of the persistent contact list (kernels/include/mdem/contacts.hpp) and of the claim in
+// its header: results do not depend on the number of threads, the skin, when the list is rebuilt
+// or how the particle arrays are ordered. Also the reference kernel against the fast one, the
+// pair classes, the history merge and the gather.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <random>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "mdem/contacts.hpp"
+#include "mdem/system.hpp"
+#include "packing_support.hpp"
+
+namespace mdem {
+namespace {
+
+using test::BoxSpec;
+using test::make_box;
+using test::same_bits;
+using test::Threads;
+
+constexpr double eps = std::numeric_limits<double>::epsilon();
+
+// Every disc (by id), every touching contact (by key) and every touching wall contact of b
+// bit for bit equal to a's. Returns a description of the first difference, empty if none.
+std::string first_difference(const System& a, const System& b) {
+  std::ostringstream why;
+  const Particles &pa = a.particles, &pb = b.particles;
+  if (pa.size() != pb.size()) return "sizes differ";
+  for (std::uint32_t id = 0; id < pa.size(); ++id) {
+    const std::uint32_t ka = pa.index_of[id], kb = pb.index_of[id];
+    const double va[9] = {pa.x[ka], pa.y[ka], pa.vx[ka], pa.vy[ka], pa.omega[ka],
+                          pa.theta[ka], pa.fx[ka], pa.fy[ka], pa.torque[ka]};
+    const double vb[9] = {pb.x[kb], pb.y[kb], pb.vx[kb], pb.vy[kb], pb.omega[kb],
+                          pb.theta[kb], pb.fx[kb], pb.fy[kb], pb.torque[kb]};
+    for (int f = 0; f < 9; ++f)
+      if (!same_bits(va[f], vb[f])) {
+        why << "disc " << id << " field " << f << ": " << va[f] << " vs " << vb[f]
+            << " (diff " << va[f] - vb[f] << ")";
+        return why.str();
+      }
+  }
+  auto touching = [](const System& s) {
+    std::map<std::uint64_t, test::ContactRecord> m;
+    for (const auto& [k, r] : test::contacts_by_key(s.contacts)) {
+      if (r.state & ContactState::touching) m[k] = r;
+      else if (r.u_s != 0.0 || r.theta_r != 0.0) m[k] = r;  // an open contact must have forgotten
+    }
+    return m;
+  };
+  const auto ca = touching(a), cb = touching(b);
+  if (ca.size() != cb.size()) {
+    why << "touching contacts: " << ca.size() << " vs " << cb.size();
+    return why.str();
+  }
+  for (const auto& [k, ra] : ca) {
+    const auto it = cb.find(k);
+    if (it == cb.end()) {
+      why << "contact " << (k >> 32) << "-" << (k & 0xffffffffu) << " missing";
+      return why.str();
+    }
+    const auto& rb = it->second;
+    const double xa[9] = {ra.u_s, ra.theta_r, ra.fn, ra.ft, ra.moment, ra.fx, ra.fy, ra.torque_i, ra.torque_j};
+    const double xb[9] = {rb.u_s, rb.theta_r, rb.fn, rb.ft, rb.moment, rb.fx, rb.fy, rb.torque_i, rb.torque_j};
+    for (int f = 0; f < 9; ++f)
+      if (!same_bits(xa[f], xb[f]) || ra.state != rb.state) {
+        why << "contact " << (k >> 32) << "-" << (k & 0xffffffffu) << " field " << f << ": "
+            << xa[f] << " vs " << xb[f];
+        return why.str();
+      }
+  }
+  auto walls = [](const System& s) {
+    std::map<std::pair<std::uint32_t, std::uint32_t>, WallContacts::Entry> m;
+    for (const auto& [k, e] : test::wall_contacts_by_id(s.wall_contacts))
+      if (e.result.touching) m[k] = e;
+    return m;
+  };
+  const auto wa = walls(a), wb = walls(b);
+  if (wa.size() != wb.size()) return "touching wall contacts differ in number";
+  for (const auto& [k, ea] : wa) {
+    const auto it = wb.find(k);
+    if (it == wb.end()) return "wall contact missing";
+    const auto& eb = it->second;
+    if (!same_bits(ea.history.u_s, eb.history.u_s) || !same_bits(ea.result.fn, eb.result.fn) ||
+        !same_bits(ea.result.ft, eb.result.ft) || !same_bits(ea.result.torque_i, eb.result.torque_i))
+      return "wall contact differs";
+  }
+  return {};
+}
+
+// Counts of what the run exercised, so that a pass means something.
+struct Exercise {
+  std::size_t touching = 0, sliding = 0, rolling_slip = 0, boundary_touching = 0, wall_touching = 0;
+};
+Exercise exercise(const System& s) {
+  Exercise e;
+  for (std::size_t c = 0; c < s.contacts.size(); ++c) {
+    const auto st = s.contacts.state[c];
+    if (!(st & ContactState::touching)) continue;
+    ++e.touching;
+    e.sliding += (st & ContactState::sliding) ? 1 : 0;
+    e.rolling_slip += (st & ContactState::rolling_slip) ? 1 : 0;
+    e.boundary_touching += c >= s.contacts.n_specimen ? 1 : 0;
+  }
+  for (const auto& w : s.wall_contacts.entries) e.wall_touching += w.result.touching ? 1 : 0;
+  return e;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+TEST(ContactsDeterminism, HistorySurvivesRebuildReorderAndSkin) {
+  const Threads threads(1);  // 400 discs: threads only add overhead; thread counts are tested below
+  BoxSpec spec;
+  spec.nx = 20;
+  spec.ny = 20;
+  spec.chain_row = 7;  // one linked chain across the box: boundary pairs, links, excluded pairs
+  spec.side_walls = false;
+  spec.lid_speed = 0.5;  // m/s: 10 mm in 2000 cycles, the packing flows out sideways
+  spec.seed = 21;
+  const System initial = make_box(spec);
+
+  System base = initial;  // reorder on, skin 1 mm, rebuild when a disc moved half the skin
+  System every = initial;  // rebuilt (and reordered) every cycle
+  System no_reorder = initial;
+  no_reorder.params.reorder = false;
+  System small_skin = initial;
+  small_skin.params.skin = 2.5e-4;
+  System big_skin = initial;
+  big_skin.params.skin = 4.0e-3;
+  System* runs[] = {&every, &no_reorder, &small_skin, &big_skin};
+  const char* names[] = {"rebuild every cycle", "no reorder", "skin 0.25 mm", "skin 4 mm"};
+
+  std::size_t max_sliding = 0, max_rolling_slip = 0, max_boundary = 0;
+  std::set<std::uint64_t> ever_touching;
+  const int cycles = 2000;
+  for (int n = 0; n < cycles; ++n) {
+    every.invalidate();
+    base.step();
+    for (System* s : runs) s->step();
+    if (n % 100 == 99 || n == cycles - 1) {
+      for (int r = 0; r < 4; ++r) {
+        const std::string diff = first_difference(base, *runs[r]);
+        ASSERT_TRUE(diff.empty()) << names[r] << ", cycle " << n + 1 << ": " << diff;
+      }
+      const Exercise e = exercise(base);
+      max_sliding = std::max(max_sliding, e.sliding);
+      max_rolling_slip = std::max(max_rolling_slip, e.rolling_slip);
+      max_boundary = std::max(max_boundary, e.boundary_touching);
+    }
+    for (std::size_t c = 0; c < base.contacts.size(); ++c)
+      if (base.contacts.state[c] & ContactState::touching) ever_touching.insert(base.contacts.key[c]);
+  }
+  // what was exercised: rebuilds with carried history, contacts made and broken, slip of both
+  // sliders, membrane (boundary) contacts
+  EXPECT_GE(base.rebuilds, 5u);
+  EXPECT_LT(base.rebuilds, every.rebuilds);
+  EXPECT_GT(small_skin.rebuilds, base.rebuilds);
+  EXPECT_LT(big_skin.rebuilds, base.rebuilds);
+  const Exercise end = exercise(base);
+  EXPECT_GT(ever_touching.size(), end.touching + 100);  // many contacts opened during the run
+  EXPECT_GT(max_sliding, 10u);
+  EXPECT_GT(max_rolling_slip, 10u);
+  EXPECT_GT(max_boundary, 5u);
+  EXPECT_GT(end.wall_touching, 10u);
+}
+
+TEST(ContactsDeterminism, OneThreadEqualsTwoThreads) {
+  BoxSpec spec;
+  spec.nx = 50;
+  spec.ny = 40;  // 2000 discs
+  spec.chain_row = 20;
+  spec.side_walls = false;
+  spec.lid_speed = 0.2;  // m/s: 20 mm in 10^4 cycles
+  spec.seed = 5;
+  const System initial = make_box(spec);
+  System one = initial, two = initial;
+  const int cycles = 10000;
+  {
+    const Threads t(1);
+    for (int n = 0; n < cycles; ++n) one.step();
+  }
+  {
+    const Threads t(2);
+    for (int n = 0; n < cycles; ++n) two.step();
+  }
+  const std::string diff = first_difference(one, two);
+  EXPECT_TRUE(diff.empty()) << diff;
+  // and the array order itself is the same (the reorder is a deterministic counting sort)
+  EXPECT_TRUE(std::equal(one.particles.id.begin(), one.particles.id.end(), two.particles.id.begin()));
+  // the lid squeezed the packing out sideways: a flow with constant contact turnover
+  const Exercise e = exercise(one);
+  EXPECT_GT(one.rebuilds, 50u);
+  EXPECT_GT(e.touching, 300u);
+  EXPECT_GT(e.sliding, 50u);
+  EXPECT_GT(e.rolling_slip, 20u);
+}
+
+TEST(ContactsKernels, ReferenceAgreesWithFast) {
+  // The two kernels run the same contact law; any difference can only come from how the
+  // compiler contracts (FMA) or reorders the few operations of one contact, a few roundings of
+  // the terms of each result. Both are run from the same state every cycle, so that no
+  // chaotic growth of round-off enters the comparison; the tolerance is 32 eps of the largest
+  // term of each result.
+  const Threads one(1);  // the kernels' code paths do not depend on it; threads are tested above
+  BoxSpec spec;
+  spec.nx = 50;
+  spec.ny = 40;  // 2000 discs
+  spec.seed = 9;
+  System ref = make_box(spec);
+  ref.params.kernel = Kernel::reference;
+  const ContactParams& law = ref.params.specimen;
+  std::size_t compared = 0, bit_different = 0;
+  const int cycles = 2000;
+  for (int n = 0; n < cycles; ++n) {
+    System fast = ref;
+    fast.params.kernel = Kernel::fast;
+    ref.compute_forces();
+    fast.compute_forces();
+    ASSERT_EQ(ref.contacts.size(), fast.contacts.size());
+    for (std::size_t c = 0; c < ref.contacts.size(); ++c) {
+      const ContactList &a = ref.contacts, &b = fast.contacts;
+      ASSERT_EQ(a.key[c], b.key[c]);
+      ASSERT_EQ(a.state[c], b.state[c]) << "cycle " << n << " contact " << c;
+      const double en = a.state[c] & ContactState::touching ? std::abs(a.fn[c]) + std::abs(a.ft[c]) : 0.0;
+      const double f_tol = 32.0 * eps * (en + 1e-300);
+      const double m_tol = 32.0 * eps * (std::abs(a.moment[c]) + 6e-3 * en + 1e-300);
+      const double us_tol = 32.0 * eps * (std::abs(a.u_s[c]) + law.mu * en / law.ks + 1e-300);
+      const double tr_tol = 32.0 * eps * (std::abs(a.theta_r[c]) + 1e-300);
+      ASSERT_NEAR(a.fn[c], b.fn[c], f_tol) << "cycle " << n;
+      ASSERT_NEAR(a.ft[c], b.ft[c], f_tol) << "cycle " << n;
+      ASSERT_NEAR(a.fx[c], b.fx[c], f_tol) << "cycle " << n;
+      ASSERT_NEAR(a.fy[c], b.fy[c], f_tol) << "cycle " << n;
+      ASSERT_NEAR(a.moment[c], b.moment[c], m_tol) << "cycle " << n;
+      ASSERT_NEAR(a.torque_i[c], b.torque_i[c], m_tol) << "cycle " << n;
+      ASSERT_NEAR(a.torque_j[c], b.torque_j[c], m_tol) << "cycle " << n;
+      ASSERT_NEAR(a.u_s[c], b.u_s[c], us_tol) << "cycle " << n;
+      ASSERT_NEAR(a.theta_r[c], b.theta_r[c], tr_tol) << "cycle " << n;
+      ++compared;
+      bit_different += !(same_bits(a.fx[c], b.fx[c]) && same_bits(a.fy[c], b.fy[c]) &&
+                         same_bits(a.torque_i[c], b.torque_i[c]) && same_bits(a.u_s[c], b.u_s[c]));
+    }
+    ref.integrate();
+  }
+  EXPECT_GT(compared, 2000u * 3000u);
+  RecordProperty("bit_different_contacts", static_cast<int>(bit_different));
+  std::printf("reference vs fast: %zu contact evaluations compared, %zu not bit-identical\n",
+              compared, bit_different);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+TEST(ContactsClassify, MembraneLinkNeighboursExcludedMembraneInnerIsBoundary) {
+  Particles p;
+  const std::uint32_t in0 = p.add(0.0, 0.0, 5e-3, 2600.0);
+  const std::uint32_t in1 = p.add(0.01, 0.0, 5e-3, 2600.0);
+  std::uint32_t left[4], right[3];
+  for (int k = 0; k < 4; ++k) left[k] = p.add(-0.02, 0.016 * k, 8e-3, 2600.0, Group::membrane_left, k);
+  for (int k = 0; k < 3; ++k) right[k] = p.add(0.05, 0.016 * k, 8e-3, 2600.0, Group::membrane_right, k);
+  auto cls = [&](std::uint32_t a, std::uint32_t b) {
+    const PairClass c = classify_pair(p, p.index_of[a], p.index_of[b]);
+    EXPECT_EQ(c, classify_pair(p, p.index_of[b], p.index_of[a])) << "symmetric";
+    return c;
+  };
+  EXPECT_EQ(cls(in0, in1), PairClass::specimen);
+  EXPECT_EQ(cls(in0, left[0]), PairClass::boundary);
+  EXPECT_EQ(cls(left[2], in1), PairClass::boundary);
+  EXPECT_EQ(cls(in1, right[1]), PairClass::boundary);
+  EXPECT_EQ(cls(left[0], left[1]), PairClass::excluded);  // linked neighbours
+  EXPECT_EQ(cls(left[2], left[1]), PairClass::excluded);
+  EXPECT_EQ(cls(right[1], right[2]), PairClass::excluded);
+  EXPECT_EQ(cls(left[0], left[2]), PairClass::boundary);  // same chain, not neighbours
+  EXPECT_EQ(cls(left[0], left[3]), PairClass::boundary);
+  EXPECT_EQ(cls(left[1], right[0]), PairClass::boundary);  // positions 1 and 0 of two chains
+  EXPECT_EQ(cls(left[0], right[0]), PairClass::boundary);
+  // the same after a reorder of the arrays: the classes follow the discs
+  std::vector<std::uint32_t> order(p.size());
+  std::iota(order.rbegin(), order.rend(), 0u);
+  p.permute(order);
+  EXPECT_EQ(cls(left[0], left[1]), PairClass::excluded);
+  EXPECT_EQ(cls(in0, left[0]), PairClass::boundary);
+  EXPECT_EQ(cls(in0, in1), PairClass::specimen);
+
+  // the list: excluded pairs are dropped, specimen pairs first, then boundary pairs
+  std::vector<PairIndex> pairs;
+  for (std::uint32_t a = 0; a < p.size(); ++a)
+    for (std::uint32_t b = 0; b < p.size(); ++b)
+      if (p.id[a] < p.id[b]) pairs.push_back({a, b});
+  ContactList cl;
+  cl.rebuild(p, pairs);
+  const std::size_t n_excluded = 3 + 2;  // links of the two chains
+  EXPECT_EQ(cl.size(), pairs.size() - n_excluded);
+  EXPECT_EQ(cl.n_specimen, 1u);
+  EXPECT_EQ(cl.key[0], contact_key(in0, in1));
+  for (std::size_t c = 0; c < cl.size(); ++c) {
+    EXPECT_LT(p.id[cl.i[c]], p.id[cl.j[c]]);
+    EXPECT_EQ(cl.key[c], contact_key(p.id[cl.i[c]], p.id[cl.j[c]]));
+    EXPECT_NE(classify_pair(p, cl.i[c], cl.j[c]), PairClass::excluded);
+    EXPECT_EQ(classify_pair(p, cl.i[c], cl.j[c]) == PairClass::specimen, c < cl.n_specimen);
+  }
+}
+
+TEST(ContactsList, HistoryMergeAndGather) {
+  // A random set of discs; pairs built by hand; history written, then a rebuild with the arrays
+  // permuted and part of the pairs replaced: the history follows the ids.
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Particles p;
+  for (int k = 0; k < 60; ++k) p.add(u(rng), u(rng), 5e-3, 2600.0);
+  auto all_pairs = [&](double keep, unsigned seed) {
+    std::mt19937_64 r(seed);
+    std::vector<PairIndex> v;
+    for (std::uint32_t a = 0; a < p.size(); ++a)
+      for (std::uint32_t b = 0; b < p.size(); ++b)
+        if (p.id[a] < p.id[b] && u(r) < keep) v.push_back({a, b});
+    return v;
+  };
+  ContactList cl;
+  cl.rebuild(p, all_pairs(0.3, 1));
+  std::map<std::uint64_t, std::pair<double, double>> written;
+  for (std::size_t c = 0; c < cl.size(); ++c) {
+    cl.u_s[c] = 1e-6 * static_cast<double>(cl.key[c] % 1000 + 1);
+    cl.theta_r[c] = -1e-4 * static_cast<double>(cl.key[c] % 777 + 1);
+    written[cl.key[c]] = {cl.u_s[c], cl.theta_r[c]};
+  }
+  std::vector<std::uint32_t> order(p.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::shuffle(order.begin(), order.end(), rng);
+  p.permute(order);
+  const auto next = all_pairs(0.3, 2);  // overlaps the first set in about 30 %
+  cl.rebuild(p, next);
+  std::size_t carried = 0, fresh = 0;
+  for (std::size_t c = 0; c < cl.size(); ++c) {
+    const auto it = written.find(cl.key[c]);
+    if (it != written.end()) {
+      EXPECT_EQ(cl.u_s[c], it->second.first);
+      EXPECT_EQ(cl.theta_r[c], it->second.second);
+      ++carried;
+    } else {
+      EXPECT_EQ(cl.u_s[c], 0.0);
+      EXPECT_EQ(cl.theta_r[c], 0.0);
+      ++fresh;
+    }
+  }
+  EXPECT_GT(carried, 50u);
+  EXPECT_GT(fresh, 50u);
+
+  // gather CSR: every contact appears once at each of its discs, ordered by partner id
+  ASSERT_EQ(cl.gather_start.size(), p.size() + 1);
+  ASSERT_EQ(cl.gather_entry.size(), 2 * cl.size());
+  std::vector<int> seen(2 * cl.size(), 0);
+  for (std::uint32_t k = 0; k < p.size(); ++k) {
+    std::uint32_t last_partner = 0;
+    for (std::uint32_t e = cl.gather_start[k]; e < cl.gather_start[k + 1]; ++e) {
+      const std::uint32_t entry = cl.gather_entry[e], c = entry >> 1;
+      const bool is_j = entry & 1u;
+      EXPECT_EQ(is_j ? cl.j[c] : cl.i[c], k);
+      const std::uint32_t partner = p.id[is_j ? cl.i[c] : cl.j[c]];
+      if (e > cl.gather_start[k]) {
+        EXPECT_GT(partner, last_partner);
+      }
+      last_partner = partner;
+      ++seen[entry];
+    }
+  }
+  for (int s : seen) EXPECT_EQ(s, 1);
+
+  // gather sums: force on j is +f, on i is -f; torques per end
+  for (std::size_t c = 0; c < cl.size(); ++c) {
+    cl.fx[c] = 1.0 + static_cast<double>(c);
+    cl.fy[c] = -0.5 * static_cast<double>(c);
+    cl.torque_i[c] = 0.25;
+    cl.torque_j[c] = -0.125;
+  }
+  gather_forces(p, cl);
+  std::vector<double> fx(p.size(), 0.0), fy(p.size(), 0.0), tq(p.size(), 0.0);
+  for (std::size_t c = 0; c < cl.size(); ++c) {
+    fx[cl.j[c]] += cl.fx[c];
+    fy[cl.j[c]] += cl.fy[c];
+    fx[cl.i[c]] -= cl.fx[c];
+    fy[cl.i[c]] -= cl.fy[c];
+    tq[cl.i[c]] += cl.torque_i[c];
+    tq[cl.j[c]] += cl.torque_j[c];
+  }
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    // integers and dyadic fractions below 2^53: the sums are exact in any order
+    EXPECT_EQ(p.fx[k], fx[k]);
+    EXPECT_EQ(p.fy[k], fy[k]);
+    EXPECT_EQ(p.torque[k], tq[k]);
+  }
+}
+
+TEST(ContactsList, PairForcesMatchTheLawPerContact) {
+  // pair_forces stores, per contact, what contact_law returns for that pair, with the force on j
+  // turned into x, y components: checked against a direct call for a random packing.
+  BoxSpec spec;
+  spec.nx = 12;
+  spec.ny = 10;
+  spec.seed = 17;
+  System s = make_box(spec);
+  for (int n = 0; n < 20; ++n) s.step();  // some history
+  std::map<std::uint64_t, ContactHistory> before;  // by key: a rebuild may reorder everything
+  for (std::size_t c = 0; c < s.contacts.size(); ++c)
+    before[s.contacts.key[c]] = {s.contacts.u_s[c], s.contacts.theta_r[c]};
+  s.compute_forces();
+  const Particles& p = s.particles;
+  const ContactParams& law = s.params.specimen;
+  std::size_t touching = 0;
+  for (std::size_t c = 0; c < s.contacts.n_specimen; ++c) {
+    const std::uint32_t a = s.contacts.i[c], b = s.contacts.j[c];
+    const ContactGeometry g = disc_disc_geometry(p.x[a], p.y[a], p.vx[a], p.vy[a], p.omega[a],
+                                                 p.radius[a], p.mass(a), p.x[b], p.y[b], p.vx[b],
+                                                 p.vy[b], p.omega[b], p.radius[b], p.mass(b), law.lever);
+    const auto it = before.find(s.contacts.key[c]);
+    ContactHistory h = it == before.end() ? ContactHistory{} : it->second;
+    const ContactResult r = dispatch_variant(variant_for(law), [&]<LawVariant V>() {
+      return contact_law<V>(law, g, h, s.params.dt);
+    });
+    const double tol = 4.0 * eps * (r.fn + std::abs(r.ft));
+    EXPECT_NEAR(s.contacts.fn[c], r.fn, tol);
+    EXPECT_NEAR(s.contacts.ft[c], r.ft, tol);
+    EXPECT_NEAR(s.contacts.fx[c], r.fn * g.nx - r.ft * g.ny, tol);
+    EXPECT_NEAR(s.contacts.fy[c], r.fn * g.ny + r.ft * g.nx, tol);
+    EXPECT_NEAR(s.contacts.moment[c], r.moment, 4.0 * eps * std::abs(r.moment) + 1e-300);
+    EXPECT_EQ(s.contacts.u_s[c], h.u_s);
+    EXPECT_EQ(s.contacts.theta_r[c], h.theta_r);
+    touching += r.touching;
+  }
+  EXPECT_GT(touching, 50u);
+}
+
+}  // namespace
+}  // namespace mdem
