@@ -207,34 +207,41 @@ TEST(ContactsDeterminism, OneThreadEqualsTwoThreads) {
 TEST(ContactsKernels, ReferenceAgreesWithFast) {
   // The two kernels run the same contact law; any difference can only come from how the
   // compiler contracts (FMA) or reorders the few operations of one contact, a few roundings of
-  // the terms of each result. Both are run from the same state every cycle, so that no
-  // chaotic growth of round-off enters the comparison; the tolerance is 32 eps of the largest
-  // term of each result.
+  // the terms of each result. The tolerance is 32 eps of the largest term of each result. The
+  // two systems run side by side; should any value differ in a bit, the fast one is reset to the
+  // reference state after that cycle, so that chaotic growth of round-off never enters the
+  // comparison (in practice they stay bit-identical and no reset happens).
   const Threads one(1);  // the kernels' code paths do not depend on it; threads are tested above
   BoxSpec spec;
   spec.nx = 50;
   spec.ny = 40;  // 2000 discs
   spec.seed = 9;
+  spec.v_rand = 0.05;
+  spec.w_rand = 10.0;
+  spec.side_walls = false;
+  spec.lid_speed = 0.2;  // squeezed out sideways: about 2600 touching contacts, 370 sliding
   System ref = make_box(spec);
   ref.params.kernel = Kernel::reference;
+  System fast = ref;
+  fast.params.kernel = Kernel::fast;
   const ContactParams& law = ref.params.specimen;
-  std::size_t compared = 0, bit_different = 0;
+  std::size_t compared = 0, touching = 0, sliding = 0, rolling_slip = 0, bit_different = 0, resets = 0;
   const int cycles = 2000;
   for (int n = 0; n < cycles; ++n) {
-    System fast = ref;
-    fast.params.kernel = Kernel::fast;
     ref.compute_forces();
     fast.compute_forces();
-    ASSERT_EQ(ref.contacts.size(), fast.contacts.size());
-    for (std::size_t c = 0; c < ref.contacts.size(); ++c) {
-      const ContactList &a = ref.contacts, &b = fast.contacts;
+    const ContactList &a = ref.contacts, &b = fast.contacts;
+    ASSERT_EQ(a.size(), b.size());
+    bool differs = false;
+    for (std::size_t c = 0; c < a.size(); ++c) {
       ASSERT_EQ(a.key[c], b.key[c]);
       ASSERT_EQ(a.state[c], b.state[c]) << "cycle " << n << " contact " << c;
-      const double en = a.state[c] & ContactState::touching ? std::abs(a.fn[c]) + std::abs(a.ft[c]) : 0.0;
-      const double f_tol = 32.0 * eps * (en + 1e-300);
-      const double m_tol = 32.0 * eps * (std::abs(a.moment[c]) + 6e-3 * en + 1e-300);
-      const double us_tol = 32.0 * eps * (std::abs(a.u_s[c]) + law.mu * en / law.ks + 1e-300);
-      const double tr_tol = 32.0 * eps * (std::abs(a.theta_r[c]) + 1e-300);
+      const bool t = a.state[c] & ContactState::touching;
+      const double f = t ? std::abs(a.fn[c]) + std::abs(a.ft[c]) : 0.0;  // N
+      const double f_tol = 32.0 * eps * f;
+      const double m_tol = 32.0 * eps * (std::abs(a.moment[c]) + 6e-3 * f);  // lever <= 6 mm
+      const double us_tol = 32.0 * eps * (std::abs(a.u_s[c]) + law.mu * f / law.ks);
+      const double tr_tol = 32.0 * eps * std::abs(a.theta_r[c]);
       ASSERT_NEAR(a.fn[c], b.fn[c], f_tol) << "cycle " << n;
       ASSERT_NEAR(a.ft[c], b.ft[c], f_tol) << "cycle " << n;
       ASSERT_NEAR(a.fx[c], b.fx[c], f_tol) << "cycle " << n;
@@ -245,15 +252,29 @@ TEST(ContactsKernels, ReferenceAgreesWithFast) {
       ASSERT_NEAR(a.u_s[c], b.u_s[c], us_tol) << "cycle " << n;
       ASSERT_NEAR(a.theta_r[c], b.theta_r[c], tr_tol) << "cycle " << n;
       ++compared;
-      bit_different += !(same_bits(a.fx[c], b.fx[c]) && same_bits(a.fy[c], b.fy[c]) &&
-                         same_bits(a.torque_i[c], b.torque_i[c]) && same_bits(a.u_s[c], b.u_s[c]));
+      touching += t;
+      sliding += (a.state[c] & ContactState::sliding) ? 1 : 0;
+      rolling_slip += (a.state[c] & ContactState::rolling_slip) ? 1 : 0;
+      const bool same = same_bits(a.fx[c], b.fx[c]) && same_bits(a.fy[c], b.fy[c]) &&
+                        same_bits(a.torque_i[c], b.torque_i[c]) &&
+                        same_bits(a.torque_j[c], b.torque_j[c]) && same_bits(a.u_s[c], b.u_s[c]) &&
+                        same_bits(a.theta_r[c], b.theta_r[c]);
+      bit_different += !same;
+      differs = differs || !same;
     }
     ref.integrate();
+    fast.integrate();
+    if (differs) {
+      fast = ref;
+      fast.params.kernel = Kernel::fast;
+      ++resets;
+    }
   }
-  EXPECT_GT(compared, 2000u * 3000u);
-  RecordProperty("bit_different_contacts", static_cast<int>(bit_different));
-  std::printf("reference vs fast: %zu contact evaluations compared, %zu not bit-identical\n",
-              compared, bit_different);
+  EXPECT_GT(touching, 2000u * 2000u);  // touching contact evaluations compared, over 2000 cycles
+  EXPECT_GT(sliding, 2000u * 100u);    // both sliders engaged all along
+  EXPECT_GT(rolling_slip, 2000u * 20u);
+  std::printf("reference vs fast: %zu contact evaluations (%zu touching) compared, %zu not "
+              "bit-identical, %zu resets\n", compared, touching, bit_different, resets);
 }
 
 // ---------------------------------------------------------------------------------------------
