@@ -31,20 +31,29 @@ void WallContacts::rebuild(const Particles& p, const std::vector<WallSpec>& wall
 }
 
 void WallContacts::apply(Particles& p, const std::vector<WallSpec>& walls, double dt) {
-  for (Entry& e : entries) {
-    const WallSpec& ws = walls[e.wall];
-    const std::uint32_t k = e.particle;
-    const ContactGeometry g = disc_wall_geometry(ws.wall, p.x[k], p.y[k], p.vx[k], p.vy[k], p.omega[k],
-                                                 p.radius[k], 1.0 / p.inv_mass[k]);
-    e.delta = g.delta;
-    e.result = dispatch_variant(variant_for(ws.law), [&]<LawVariant V>() {
-      return contact_law<V>(ws.law, g, e.history, dt);
+  // entries are ordered by wall: one law variant per wall, chosen once
+  std::size_t e0 = 0;
+  while (e0 < entries.size()) {
+    const std::uint32_t w = entries[e0].wall;
+    std::size_t e1 = e0;
+    while (e1 < entries.size() && entries[e1].wall == w) ++e1;
+    const WallSpec& ws = walls[w];
+    dispatch_variant(variant_for(ws.law), [&]<LawVariant V>() {
+      for (std::size_t q = e0; q < e1; ++q) {
+        Entry& e = entries[q];
+        const std::uint32_t k = e.particle;
+        const ContactGeometry g = disc_wall_geometry(ws.wall, p.x[k], p.y[k], p.vx[k], p.vy[k],
+                                                     p.omega[k], p.radius[k], 1.0 / p.inv_mass[k]);
+        e.delta = g.delta;
+        e.result = contact_law<V>(ws.law, g, e.history, dt);
+        const double tx = -g.ny, ty = g.nx;
+        // the disc is body i: it receives -(N n + T t)
+        p.fx[k] -= e.result.fn * g.nx + e.result.ft * tx;
+        p.fy[k] -= e.result.fn * g.ny + e.result.ft * ty;
+        p.torque[k] += e.result.torque_i;
+      }
     });
-    const double tx = -g.ny, ty = g.nx;
-    // the disc is body i: it receives -(N n + T t)
-    p.fx[k] -= e.result.fn * g.nx + e.result.ft * tx;
-    p.fy[k] -= e.result.fn * g.ny + e.result.ft * ty;
-    p.torque[k] += e.result.torque_i;
+    e0 = e1;
   }
 }
 
