@@ -9,12 +9,15 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <sstream>
+#include <tuple>
 #include <toml++/toml.h>
 
 #include "mdem/biaxial.hpp"
 #include "mdem/integrate.hpp"
 #include "output.hpp"
+#include "particle_file.hpp"
 #include "state_io.hpp"
 
 namespace fs = std::filesystem;
@@ -202,11 +205,39 @@ SpecimenSpec specimen_spec(const Scene& sc) {
 }
 
 /// Phases generate -> compact -> consolidate -> relax. Leaves sys at the reference assembly.
-void prepare_reference(System& sys, const Scene& sc, Progress& progress, Log& log) {
+/// The discs of a particle file, shifted so that their bounding box starts at (0, 0); returns the
+/// box's width and height.
+std::pair<double, double> add_file_discs(System& sys, const ParticleFile& pf, double density) {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (std::size_t k = 0; k < pf.x.size(); ++k) {
+    x0 = std::min(x0, pf.x[k] - pf.r[k]);
+    x1 = std::max(x1, pf.x[k] + pf.r[k]);
+    y0 = std::min(y0, pf.y[k] - pf.r[k]);
+    y1 = std::max(y1, pf.y[k] + pf.r[k]);
+  }
+  for (std::size_t k = 0; k < pf.x.size(); ++k) {
+    const std::uint32_t id = sys.particles.add(pf.x[k] - x0, pf.y[k] - y0, pf.r[k], density);
+    sys.particles.vx[id] = pf.vx[k];
+    sys.particles.vy[id] = pf.vy[k];
+    sys.particles.omega[id] = pf.omega[k];
+  }
+  return {x1 - x0, y1 - y0};
+}
+
+void prepare_reference(System& sys, const Scene& sc, const ParticleFile* file, Progress& progress,
+                       Log& log) {
   const auto t0 = Clock::now();
-  const SpecimenSpec spec = specimen_spec(sc);
-  const DiscSet d = random_discs(spec);
-  for (std::size_t k = 0; k < d.r.size(); ++k) sys.particles.add(d.x[k], d.y[k], d.r[k], sc.specimen.density);
+  DiscSet d;
+  double frame_w = sc.specimen.width, frame_h = sc.specimen.height;
+  if (file) {
+    std::tie(frame_w, frame_h) = add_file_discs(sys, *file, sc.specimen.density);
+    d.r = file->r;
+    log(fmt("specimen: %zu discs from %s, frame %.4f m x %.4f m (their bounding box)", d.r.size(),
+            sc.specimen.file.c_str(), frame_w, frame_h));
+  } else {
+    d = random_discs(specimen_spec(sc));
+    for (std::size_t k = 0; k < d.r.size(); ++k) sys.particles.add(d.x[k], d.y[k], d.r[k], sc.specimen.density);
+  }
   ContactParams prep = specimen_law(sc);
   prep.mu = sc.preparation.friction;
   prep.alpha = 0.0;
@@ -216,14 +247,15 @@ void prepare_reference(System& sys, const Scene& sc, Progress& progress, Log& lo
   sys.params.specimen = prep;
   sys.params.boundary = smooth_law(sc);
   sys.params.local_damping = sc.preparation.local_damping;
-  sys.walls = frame_walls(sc.specimen.width, sc.specimen.height, prep_platen, smooth_law(sc));
-  log(fmt("generate: %zu discs placed at random in %.3f m x %.3f m at %.2f x their radii (seed %lld)",
-          d.r.size(), sc.specimen.width, sc.specimen.height, sc.preparation.initial_scale,
-          static_cast<long long>(sc.specimen.seed)));
+  sys.walls = frame_walls(frame_w, frame_h, prep_platen, smooth_law(sc));
+  if (!file)
+    log(fmt("generate: %zu discs placed at random in %.3f m x %.3f m at %.2f x their radii (seed %lld)",
+            d.r.size(), sc.specimen.width, sc.specimen.height, sc.preparation.initial_scale,
+            static_cast<long long>(sc.specimen.seed)));
 
-  // radius growth in the rigid frame (walls fixed)
-  const double s0 = sc.preparation.initial_scale;
-  const std::int64_t g = sc.preparation.growth_cycles;
+  // radius growth in the rigid frame (walls fixed); a particle file's discs are taken as they are
+  const double s0 = file ? 1.0 : sc.preparation.initial_scale;
+  const std::int64_t g = file ? 0 : sc.preparation.growth_cycles;
   double r_max = 0;
   for (double r : d.r) r_max = std::max(r_max, r);
   double scale = s0;
@@ -288,16 +320,27 @@ void prepare_reference(System& sys, const Scene& sc, Progress& progress, Log& lo
 }  // namespace
 
 int run_scene(const Scene& sc, const RunOptions& opt) {
-  if (sc.specimen.boundaries != "biaxial" || !sc.specimen.file.empty())
-    throw InputError("specimen.boundaries: only the generated biaxial test is implemented so far");
+  const std::string& bounds = sc.specimen.boundaries;
+  if (bounds != "biaxial" && sc.specimen.file.empty())
+    throw InputError("specimen.boundaries = \"" + bounds + "\" needs a specimen.file (the generator "
+                     "builds the biaxial test only)");
   if (sc.run.threads > 0) omp_set_num_threads(static_cast<int>(sc.run.threads));
 
   // everything that can be checked before writing anything
+  std::unique_ptr<ParticleFile> file;
+  std::string file_hash;
+  if (!sc.specimen.file.empty()) {
+    file = std::make_unique<ParticleFile>(read_particle_file(sc.specimen.file));
+    std::ifstream in(sc.specimen.file, std::ios::binary);
+    std::stringstream bytes;
+    bytes << in.rdbuf();
+    file_hash = hash_hex(bytes.str());
+  }
   {
     System probe;
-    for (std::size_t k = 0; k < sc.specimen.radii.size(); ++k)
-      probe.particles.add(0, 0, sc.specimen.radii[k], sc.specimen.density);
-    probe.particles.add(0, 0, sc.membrane.radius, sc.membrane.density);
+    const std::vector<double>& radii = file ? file->r : sc.specimen.radii;
+    for (double r : radii) probe.particles.add(0, 0, r, sc.specimen.density);
+    if (bounds == "biaxial") probe.particles.add(0, 0, sc.membrane.radius, sc.membrane.density);
     const ContactParams law = specimen_law(sc);
     const double dt_crit = critical_time_step(law, probe.particles, variant_for(law).rolling,
                                               static_cast<int>(sc.time.critical_coordination));
@@ -321,17 +364,27 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   sys.params.skin = sc.neighbour.skin;
   sys.params.reorder = sc.neighbour.reorder;
   sys.params.kernel = sc.run.kernel == "reference" ? Kernel::reference : Kernel::fast;
-  log(fmt("mdem: %lld discs, alpha = %g, %d threads, kernel %s", static_cast<long long>(sc.specimen.count),
+  log(fmt("mdem: %lld discs, alpha = %g, %d threads, kernel %s",
+          static_cast<long long>(file ? file->x.size() : static_cast<std::size_t>(sc.specimen.count)),
           sc.contact.alpha, omp_get_max_threads(), sc.run.kernel.c_str()));
 
-  // the reference assembly: from the cache, or prepared and cached
-  const std::string key = hash_hex(reference_key(sc));
+  // the reference assembly: from the cache, or prepared and cached (biaxial); a box or free
+  // specimen from a file starts as it is
+  const std::string key = hash_hex(reference_key(sc) + file_hash);
   const fs::path cache_dir = sc.run.cache.empty() ? fs::absolute(opt.out).parent_path() / ".mdem-cache"
                                                   : fs::path(sc.run.cache);
   const fs::path cached = cache_dir / ("reference-" + key + ".state");
   const auto t_start = Clock::now();
   bool from_cache = false;
-  if (fs::exists(cached)) {
+  if (bounds != "biaxial") {
+    const auto [w, h] = add_file_discs(sys, *file, sc.specimen.density);
+    if (bounds == "box") {
+      ContactParams wl = platen_law(sc);
+      sys.walls = frame_walls(w, h, wl, wl);
+    }
+    log(fmt("specimen: %zu discs from %s, %s", file->x.size(), sc.specimen.file.c_str(),
+            bounds == "box" ? fmt("in a rigid box %.4f m x %.4f m", w, h).c_str() : "no boundaries"));
+  } else if (fs::exists(cached)) {
     try {
       load_state(cached, sys);
       from_cache = true;
@@ -345,8 +398,8 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
       sys.params.kernel = sc.run.kernel == "reference" ? Kernel::reference : Kernel::fast;
     }
   }
-  if (!from_cache) {
-    prepare_reference(sys, sc, progress, log);
+  if (!from_cache && bounds == "biaxial") {
+    prepare_reference(sys, sc, file.get(), progress, log);
     std::error_code ec;
     fs::create_directories(cache_dir, ec);
     try {
@@ -363,18 +416,22 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   sys.params.specimen = specimen_law(sc);
   sys.params.boundary = smooth_law(sc);
   sys.params.local_damping = 0.0;
-  for (auto w : {wall_bottom, wall_top}) sys.walls[w].law = platen_law(sc);
+  if (sys.walls.size() >= 2)
+    for (auto w : {wall_bottom, wall_top}) sys.walls[w].law = platen_law(sc);
   for (std::size_t k = 0; k < sys.particles.size(); ++k) sys.particles.theta[k] = 0.0;
   const std::size_t n_tracers = flag_tracers(sys, sc.tracers.spacing, sc.tracers.half_width);
   sys.invalidate();
 
+  const bool platens = sys.walls.size() >= 2;  // "none": the discs alone, nothing is loaded
   const double h0 = specimen_height(sys);
   const double a0 = specimen_area(sys);
   const double p0 = sc.loading.confining_pressure;
   const std::int64_t cycles = sc.loading.cycles;
-  const double v = sc.loading.axial_strain * h0 / (static_cast<double>(cycles) * sc.time.dt);
-  sys.walls[wall_bottom].wall.vy = 0.5 * v;
-  sys.walls[wall_top].wall.vy = -0.5 * v;
+  const double v = platens ? sc.loading.axial_strain * h0 / (static_cast<double>(cycles) * sc.time.dt) : 0.0;
+  if (platens) {
+    sys.walls[wall_bottom].wall.vy = 0.5 * v;
+    sys.walls[wall_top].wall.vy = -0.5 * v;
+  }
   log(fmt("compress: H0 = %.5f m, A0 = %.6f m^2, platen speed %.4g m/s each, %lld cycles to eps11 = %g, %zu tracers",
           h0, a0, 0.5 * v, static_cast<long long>(cycles), sc.loading.axial_strain, n_tracers));
 
@@ -387,16 +444,17 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   BiaxialMeasures last{};
   for (std::int64_t c = 0; c <= cycles; ++c) {
     sys.compute_forces();
-    const double eps11 = (h0 - specimen_height(sys)) / h0;
-    const bool stage = next_stage < sc.output.stages.size() &&
-                       eps11 >= sc.output.stages[next_stage] - 0.5 * v / h0 * sc.time.dt;
+    const double eps11 = platens ? (h0 - specimen_height(sys)) / h0 : 0.0;
+    const bool stage = platens ? next_stage < sc.output.stages.size() &&
+                                     eps11 >= sc.output.stages[next_stage] - 0.5 * v / h0 * sc.time.dt
+                               : (c == 0 || c == cycles);
     const bool record = c % sc.output.record_every == 0 || c == cycles || stage;
     const bool extra = sc.output.every > 0 && c > 0 && c % sc.output.every == 0;
     if (record || extra) {
       const BiaxialMeasures m = measure_biaxial(sys);
       last = m;
       const double epsv = (a0 - m.area) / a0;
-      const double ratio = m.sigma(1, 1) / m.sigma(0, 0);
+      const double ratio = m.sigma(0, 0) != 0.0 ? m.sigma(1, 1) / m.sigma(0, 0) : 0.0;
       if (!std::isfinite(m.sigma.sum()) || !std::isfinite(m.kinetic_energy))
         throw std::runtime_error(fmt("a value is not finite at cycle %llu (eps11 = %.4f)",
                                      static_cast<unsigned long long>(sys.cycle), eps11));

@@ -30,7 +30,13 @@ int main(int argc, char** argv) {
   check->add_option("scene", check_file, "Scene file (TOML)")->required();
   check->add_option("--set,-s", check_sets, "Override a scene value, KEY=VALUE");
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; a bad command line is bad input: exit code 2
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
   try {
     if (*check) {
       const mdem::Scene s = mdem::load_scene(check_file, check_sets);

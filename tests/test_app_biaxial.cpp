@@ -13,6 +13,7 @@
 #include "mdem/biaxial.hpp"
 #include "mdem/threading.hpp"
 #include "scene.hpp"
+#include "particle_file.hpp"
 #include "state_io.hpp"
 
 namespace fs = std::filesystem;
@@ -192,5 +193,66 @@ TEST(StateFile, RoundTripAndCorruptionIsRefused) {
   EXPECT_THROW(load_state(dir / "bad.state", bad), std::runtime_error);
   std::ofstream(dir / "foreign.state", std::ios::binary) << "not a state file at all";
   EXPECT_THROW(load_state(dir / "foreign.state", bad), std::runtime_error);
+  fs::remove_all(dir);
+}
+
+namespace {
+fs::path write_file(const fs::path& dir, const std::string& name, const std::string& text) {
+  std::ofstream(dir / name) << text;
+  return dir / name;
+}
+}  // namespace
+
+TEST(ParticleFile, ReadsRowsAndRefusesBadOnesNamingTheRow) {
+  const fs::path dir = fresh_dir("pfile");
+  const auto good = write_file(dir, "good.csv", "# a comment\nx,y,r\n0,0,0.005\n0.0099,0,0.005\n\n0.02,0,0.004\n");
+  const ParticleFile pf = read_particle_file(good);
+  ASSERT_EQ(pf.x.size(), 3u);
+  EXPECT_EQ(pf.x[1], 0.0099);
+  EXPECT_EQ(pf.r[2], 0.004);
+  EXPECT_EQ(pf.vx[0], 0.0);
+  const auto six = write_file(dir, "six.csv", "0,0,0.005,1,2,3\n");
+  EXPECT_EQ(read_particle_file(six).omega[0], 3.0);
+
+  auto message = [&](const std::string& text) {
+    try {
+      read_particle_file(write_file(dir, "bad.csv", text));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("0,0,0.005\n1,1\n").find(":2: expected 3"), std::string::npos) << message("0,0,0.005\n1,1\n");
+  EXPECT_NE(message("0,0,0.005\n1,abc,0.005\n").find(":2: not a row of numbers"), std::string::npos);
+  EXPECT_NE(message("0,0,-0.005\n").find(":1: radius must be > 0"), std::string::npos);
+  EXPECT_NE(message("0,0,nan\n").find(":1: a value is not finite"), std::string::npos);
+  EXPECT_NE(message("0,0,0.005\n0,0,0.004\n").find("rows 1 and 2: coincident"), std::string::npos);
+  EXPECT_NE(message("0,0,0.005\n0.002,0,0.005\n").find("rows 1 and 2: the discs overlap"), std::string::npos);
+  EXPECT_NE(message("# only a comment\n").find("holds no discs"), std::string::npos);
+  EXPECT_NE(message("0,0,0.005\n1,1,0.005,0,0,0\n").find(":2: this row has 6 columns"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(BiaxialRun, ParticleFileInARigidBoxIsCompressed) {
+  const fs::path dir = fresh_dir("box");
+  std::string csv = "x,y,r\n";
+  // a square lattice of 10 x 16 touching discs
+  for (int j = 0; j < 16; ++j)
+    for (int i = 0; i < 10; ++i)
+      csv += std::to_string(0.005 + 0.01 * i) + "," + std::to_string(0.005 + 0.01 * j) + ",0.005\n";
+  const auto f = write_file(dir, "lattice.csv", csv);
+  const Scene sc = load_scene("", {"specimen.file=\"" + f.string() + "\"", "specimen.boundaries=\"box\"",
+                                   "loading.cycles=4000", "loading.axial_strain=0.01",
+                                   "output.stages=[0.0, 0.01]", "output.record_every=500"});
+  RunOptions opt;
+  opt.out = dir / "out";
+  opt.progress = 0;
+  opt.scene_text = to_toml(sc);
+  ASSERT_EQ(run_scene(sc, opt), 0);
+  const auto h = rows(opt.out / "history.csv");
+  ASSERT_FALSE(h.empty());
+  EXPECT_NEAR(h.back()[2], 0.01, 1e-9);  // eps11 reached
+  EXPECT_GT(h.back()[4], 1e4);           // the platens load the specimen: sigma11 > 0
+  EXPECT_TRUE(fs::exists(opt.out / "particles_0001.vtu"));
   fs::remove_all(dir);
 }

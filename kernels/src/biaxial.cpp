@@ -1,6 +1,7 @@
 #include "mdem/biaxial.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -121,11 +122,34 @@ void attach_membranes(System& sys, const MembraneSpec& m) {
   sys.invalidate();
 }
 
+namespace {
+// bounding box of the inner discs (edges, not centres): xmin, xmax, ymin, ymax
+std::array<double, 4> inner_box(const Particles& p) {
+  std::array<double, 4> b = {1e300, -1e300, 1e300, -1e300};
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (!p.is_inner(k)) continue;
+    b[0] = std::min(b[0], p.x[k] - p.radius[k]);
+    b[1] = std::max(b[1], p.x[k] + p.radius[k]);
+    b[2] = std::min(b[2], p.y[k] - p.radius[k]);
+    b[3] = std::max(b[3], p.y[k] + p.radius[k]);
+  }
+  return b;
+}
+}  // namespace
+
 double specimen_height(const System& sys) {
+  if (sys.walls.size() < 2) {
+    const auto b = inner_box(sys.particles);
+    return b[3] - b[2];
+  }
   return sys.walls[wall_top].wall.py - sys.walls[wall_bottom].wall.py;
 }
 
 double specimen_area(const System& sys) {
+  if (sys.walls.size() < 4 && sys.membranes.size() < 2) {
+    const auto b = inner_box(sys.particles);
+    return (b[1] - b[0]) * (b[3] - b[2]);
+  }
   if (sys.membranes.size() < 2) {
     const double w = sys.walls[wall_right].wall.px - sys.walls[wall_left].wall.px;
     return w * specimen_height(sys);
@@ -278,6 +302,11 @@ void calibrate_membrane_offsets(System& sys) {
 
 std::int64_t find_escaped(const System& sys) {
   const Particles& p = sys.particles;
+  if (sys.walls.size() < 2) {  // no boundaries: only non-finite positions count
+    for (std::size_t k = 0; k < p.size(); ++k)
+      if (!std::isfinite(p.x[k]) || !std::isfinite(p.y[k])) return p.id[k];
+    return -1;
+  }
   const double y0 = sys.walls[wall_bottom].wall.py, y1 = sys.walls[wall_top].wall.py;
   for (std::size_t k = 0; k < p.size(); ++k) {
     if (!p.is_inner(k)) continue;
@@ -303,7 +332,10 @@ std::size_t flag_tracers(System& sys, double spacing, double half_width) {
       xmax = std::max(xmax, p.x[k]);
     }
   const double xc = 0.5 * (xmin + xmax);
-  const double yc = 0.5 * (sys.walls[wall_bottom].wall.py + sys.walls[wall_top].wall.py);
+  const auto box = inner_box(p);
+  const double yc = sys.walls.size() >= 2
+                        ? 0.5 * (sys.walls[wall_bottom].wall.py + sys.walls[wall_top].wall.py)
+                        : 0.5 * (box[2] + box[3]);
   std::size_t n = 0;
   for (std::size_t k = 0; k < p.size(); ++k) {
     p.tracer[k] = 0;

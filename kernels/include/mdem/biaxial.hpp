@@ -75,13 +75,14 @@ struct MembraneSpec {
 /// from the bottom platen to the top platen. The link rest lengths are the initial spacing.
 void attach_membranes(System& sys, const MembraneSpec& m);
 
-/// Specimen height (m): distance between the platen surfaces.
+/// Specimen height (m): distance between the platen surfaces (without walls: the inner discs'
+/// bounding box).
 double specimen_height(const System& sys);
 
 /// Specimen area (m^2): with membranes, the polygon of the chain centres closed by the platen
 /// lines, less the strip between each chain's centre line and the specimen surface it loads
 /// (MembraneChain::surface_offset, the chain radius until calibrated); with side walls, the
-/// rectangle.
+/// rectangle; without walls, the inner discs' bounding box.
 double specimen_area(const System& sys);
 
 struct BiaxialMeasures {

@@ -1,0 +1,21 @@
+// Reading a specimen from a CSV particle file: one disc per row, x, y, r[, vx, vy, omega] in SI
+// units (m, m/s, rad/s). Lines starting with '#' and blank lines are skipped; a first line that is
+// not numeric is a header.
+#pragma once
+
+#include <filesystem>
+#include <vector>
+
+namespace mdem {
+
+struct ParticleFile {
+  std::vector<double> x, y, r;         // m
+  std::vector<double> vx, vy, omega;   // m/s, rad/s (zero when not given)
+};
+
+/// Reads and checks a particle file. Throws InputError (biaxial_run.hpp) naming the file and the
+/// row for a malformed row, a non-finite or non-positive value, coincident centres, or two discs
+/// overlapping by more than half the smaller radius (such a pair would explode at the first step).
+ParticleFile read_particle_file(const std::filesystem::path& file);
+
+}  // namespace mdem
