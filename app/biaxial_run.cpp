@@ -69,6 +69,8 @@ ContactParams platen_law(const Scene& s) {
 /// The scene with every value that does not shape the reference assembly set to its default:
 /// its TOML is the cache key.
 std::string reference_key(const Scene& s) {
+  // bump when the preparation changes, so that no stale cached assembly is reused
+  constexpr const char* preparation_version = "mdem reference assembly v2\n";
   Scene k = s;
   const Scene d;
   k.contact.alpha = d.contact.alpha;
@@ -81,7 +83,7 @@ std::string reference_key(const Scene& s) {
   k.tracers = d.tracers;
   k.output = d.output;
   k.run = d.run;
-  return to_toml(k);
+  return preparation_version + to_toml(k);
 }
 
 class Progress {
@@ -166,9 +168,15 @@ bool settle(System& sys, const Scene& sc, bool membranes,
                     fmt("s11/p0 %.4f s22/p0 %.4f platen/p0 %.4f unbal %.1e", m.sigma(1, 1) / p0,
                         m.sigma(0, 0) / p0, m.platen_stress / p0, m.unbalanced_ratio),
                     static_cast<double>(c) / std::max(secs, 1e-9));
-      if (!std::isfinite(m.sigma.sum()) || find_escaped(sys) >= 0)
-        throw std::runtime_error(phase + ": the specimen broke (a disc escaped or a value is not finite) at cycle " +
-                                 std::to_string(sys.cycle));
+      if (!std::isfinite(m.sigma.sum()))
+        throw std::runtime_error(fmt("%s: a stress is not finite at cycle %llu", phase.c_str(),
+                                     static_cast<unsigned long long>(sys.cycle)));
+      if (const std::int64_t esc = find_escaped(sys); esc >= 0) {
+        const std::uint32_t k = sys.particles.index_of[static_cast<std::size_t>(esc)];
+        throw std::runtime_error(fmt("%s: disc %lld escaped the specimen at cycle %llu (at x = %.5f m, y = %.5f m)",
+                                     phase.c_str(), static_cast<long long>(esc),
+                                     static_cast<unsigned long long>(sys.cycle), sys.particles.x[k], sys.particles.y[k]));
+      }
       if (ok >= sc.preparation.stable_checks) {
         progress.done();
         log(fmt("%s: equilibrium after %lld cycles: sigma11/p0 = %.5f, sigma22/p0 = %.5f, "
@@ -460,8 +468,10 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
                                      static_cast<unsigned long long>(sys.cycle), eps11));
       const std::int64_t esc = find_escaped(sys);
       if (esc >= 0)
-        throw std::runtime_error(fmt("disc %lld escaped the specimen at cycle %llu (eps11 = %.4f)",
-                                     static_cast<long long>(esc), static_cast<unsigned long long>(sys.cycle), eps11));
+        throw std::runtime_error(fmt("disc %lld escaped the specimen at cycle %llu (eps11 = %.4f, at x = %.5f m, y = %.5f m)",
+                                     static_cast<long long>(esc), static_cast<unsigned long long>(sys.cycle), eps11,
+                                     sys.particles.x[sys.particles.index_of[static_cast<std::size_t>(esc)]],
+                                     sys.particles.y[sys.particles.index_of[static_cast<std::size_t>(esc)]]));
       if (ratio > peak_ratio) {
         peak_ratio = ratio;
         eps_at_peak = eps11;
