@@ -467,6 +467,11 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
         throw std::runtime_error(fmt("a value is not finite at cycle %llu (eps11 = %.4f)",
                                      static_cast<unsigned long long>(sys.cycle), eps11));
       const std::int64_t esc = find_escaped(sys);
+      if (esc >= 0) {
+        // keep the evidence: the state and a snapshot of the moment it was found
+        save_state(out.path("failed.state"), sys, {});
+        snaps.write(sys, m, static_cast<double>(sys.cycle - c0), 0.0, eps11, epsv, ratio);
+      }
       if (esc >= 0)
         throw std::runtime_error(fmt("disc %lld escaped the specimen at cycle %llu (eps11 = %.4f, at x = %.5f m, y = %.5f m)",
                                      static_cast<long long>(esc), static_cast<unsigned long long>(sys.cycle), eps11,

@@ -263,17 +263,21 @@ void servo_walls(System& sys, bool sides, double target, double gain, double max
 }
 
 namespace {
-// x of a chain at height y (linear interpolation between the centres), offset by its radius
-double chain_x_at(const Particles& p, const MembraneChain& c, double y, double offset) {
-  for (std::size_t k = 0; k + 1 < c.ids.size(); ++k) {
-    const std::uint32_t a = p.index_of[c.ids[k]], b = p.index_of[c.ids[k + 1]];
-    const double ya = p.y[a], yb = p.y[b];
-    if ((y >= std::min(ya, yb) && y <= std::max(ya, yb)) && ya != yb) {
-      const double t = (y - ya) / (yb - ya);
-      return p.x[a] + t * (p.x[b] - p.x[a]) + offset;
+// Winding number of the closed polygon (xs, ys) around (x, y): 0 outside. Robust where a chain
+// folds back on itself, unlike a test against the chain's x at height y.
+int winding_number(const std::vector<double>& xs, const std::vector<double>& ys, double x, double y) {
+  int w = 0;
+  const std::size_t n = xs.size();
+  for (std::size_t a = 0; a < n; ++a) {
+    const std::size_t b = (a + 1) % n;
+    const double cross = (xs[b] - xs[a]) * (y - ys[a]) - (x - xs[a]) * (ys[b] - ys[a]);
+    if (ys[a] <= y) {
+      if (ys[b] > y && cross > 0) ++w;
+    } else if (ys[b] <= y && cross < 0) {
+      --w;
     }
   }
-  return std::numeric_limits<double>::quiet_NaN();
+  return w;
 }
 }  // namespace
 
@@ -308,14 +312,24 @@ std::int64_t find_escaped(const System& sys) {
     return -1;
   }
   const double y0 = sys.walls[wall_bottom].wall.py, y1 = sys.walls[wall_top].wall.py;
+  // the specimen outline: the right chain upwards, the left chain downwards (closed by the platens)
+  std::vector<double> poly_x, poly_y;
+  if (sys.membranes.size() >= 2) {
+    for (const auto id : sys.membranes[1].ids) {
+      poly_x.push_back(p.x[p.index_of[id]]);
+      poly_y.push_back(p.y[p.index_of[id]]);
+    }
+    for (auto it = sys.membranes[0].ids.rbegin(); it != sys.membranes[0].ids.rend(); ++it) {
+      poly_x.push_back(p.x[p.index_of[*it]]);
+      poly_y.push_back(p.y[p.index_of[*it]]);
+    }
+  }
   for (std::size_t k = 0; k < p.size(); ++k) {
     if (!p.is_inner(k)) continue;
     const double x = p.x[k], y = p.y[k];
     if (!std::isfinite(x) || !std::isfinite(y) || y < y0 || y > y1) return p.id[k];
     if (sys.membranes.size() >= 2) {
-      const double xl = chain_x_at(p, sys.membranes[0], y, 0.0);
-      const double xr = chain_x_at(p, sys.membranes[1], y, 0.0);
-      if (!(x > xl) || !(x < xr)) return p.id[k];
+      if (winding_number(poly_x, poly_y, x, y) == 0) return p.id[k];
     } else if (sys.walls.size() >= 4) {
       if (x < sys.walls[wall_left].wall.px || x > sys.walls[wall_right].wall.px) return p.id[k];
     }
