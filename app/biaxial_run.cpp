@@ -367,11 +367,15 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   Progress progress(opt.progress);
   out.write_text("scene.toml", opt.scene_text);
 
-  System sys;
-  sys.params.dt = sc.time.dt;
-  sys.params.skin = sc.neighbour.skin;
-  sys.params.reorder = sc.neighbour.reorder;
-  sys.params.kernel = sc.run.kernel == "reference" ? Kernel::reference : Kernel::fast;
+  auto fresh_system = [&] {
+    System s;
+    s.params.dt = sc.time.dt;
+    s.params.skin = sc.neighbour.skin;
+    s.params.reorder = sc.neighbour.reorder;
+    s.params.kernel = sc.run.kernel == "reference" ? Kernel::reference : Kernel::fast;
+    return s;
+  };
+  System sys = fresh_system();
   log(fmt("mdem: %lld discs, alpha = %g, %d threads, kernel %s",
           static_cast<long long>(file ? file->x.size() : static_cast<std::size_t>(sc.specimen.count)),
           sc.contact.alpha, omp_get_max_threads(), sc.run.kernel.c_str()));
@@ -399,11 +403,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
       log("reference assembly from the cache: " + cached.string());
     } catch (const std::exception& e) {
       log(std::string("ignoring the cached reference assembly: ") + e.what());
-      sys = System{};
-      sys.params.dt = sc.time.dt;
-      sys.params.skin = sc.neighbour.skin;
-      sys.params.reorder = sc.neighbour.reorder;
-      sys.params.kernel = sc.run.kernel == "reference" ? Kernel::reference : Kernel::fast;
+      sys = fresh_system();
     }
   }
   if (!from_cache && bounds == "biaxial") {

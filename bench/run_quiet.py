@@ -11,6 +11,7 @@ rusage; steal time counts as disturbance), and retry up to --tries times if that
 other work during its run, 0 = undisturbed) and "tries".
 
   bench/run_quiet.py BUILD/bench/mdem_bench OUT.json [--filter REGEX] [--repetitions 5]
+  bench/run_quiet.py BUILD/bench/mdem_bench OUT.json --redo   # re-run the disturbed entries of OUT
 """
 import argparse
 import json
@@ -77,10 +78,18 @@ def main():
     ap.add_argument("--quiet", type=float, default=0.10, help="cores of other work allowed")
     ap.add_argument("--tries", type=int, default=4)
     ap.add_argument("--max-wait", type=float, default=300.0, help="s to wait for quiet")
+    ap.add_argument("--redo", action="store_true",
+                    help="re-run the entries of OUT disturbed by more than --quiet; keep the better")
     args, extra = ap.parse_known_args()
     names = subprocess.run([args.exe, "--benchmark_list_tests=true", f"--benchmark_filter={args.filter}"],
                            capture_output=True, text=True, check=True).stdout.split()
     merged = None
+    previous = {}
+    if args.redo:
+        merged = json.load(open(args.out))
+        for b in merged["benchmarks"]:
+            previous.setdefault(b["run_name"], b.get("other_cpu", 99.0))
+        names = [n for n in names if previous.get(n, 99.0) >= args.quiet]
     for name in names:
         best = None
         for attempt in range(1, args.tries + 1):
@@ -96,6 +105,16 @@ def main():
         for b in data["benchmarks"]:
             b["other_cpu"] = round(other, 3)
             b["tries"] = attempt
+        if name in previous:
+            if other >= previous[name]:
+                continue
+            old = merged["benchmarks"]
+            at = next(k for k, b in enumerate(old) if b["run_name"] == name)
+            rest = [b for b in old if b["run_name"] != name]
+            merged["benchmarks"] = rest[:at] + data["benchmarks"] + rest[at:]
+            with open(args.out, "w") as f:
+                json.dump(merged, f, indent=1)
+            continue
         if merged is None:
             merged = data
             merged["context"]["mdem_runner"] = ("bench/run_quiet.py: one benchmark at a time, "

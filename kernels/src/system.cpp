@@ -72,33 +72,19 @@ void System::compute_forces() {
 
   // the load the membrane end discs pass to the walls they are tied to
   end_load_.assign(walls.size(), 0.0);
-  for (const MembraneChain& m : membranes) {
-    if (m.ids.empty()) continue;
-    const std::pair<int, std::uint32_t> ends[2] = {{m.wall_first, m.ids.front()},
-                                                   {m.wall_last, m.ids.back()}};
-    for (const auto& [w, id] : ends) {
-      if (w < 0) continue;
-      const std::uint32_t k = particles.index_of[id];
-      const Wall& wall = walls[static_cast<std::size_t>(w)].wall;
-      end_load_[static_cast<std::size_t>(w)] -= particles.fx[k] * wall.nx + particles.fy[k] * wall.ny;
-    }
-  }
+  for_each_tied_end([&](std::uint32_t k, std::size_t w) {
+    const Wall& wall = walls[w].wall;
+    end_load_[w] -= particles.fx[k] * wall.nx + particles.fy[k] * wall.ny;
+  });
   for (const MembraneChain& m : membranes) m.damp(particles);
 }
 
 void System::apply_end_constraints() {
-  for (const MembraneChain& m : membranes) {
-    if (m.ids.empty()) continue;
-    const std::pair<int, std::uint32_t> ends[2] = {{m.wall_first, m.ids.front()},
-                                                   {m.wall_last, m.ids.back()}};
-    for (const auto& [w, id] : ends) {
-      if (w < 0) continue;
-      const std::uint32_t k = particles.index_of[id];
-      const Wall& wall = walls[static_cast<std::size_t>(w)].wall;
-      particles.vy[k] = wall.vy;
-      particles.y[k] = wall.py;
-    }
-  }
+  for_each_tied_end([&](std::uint32_t k, std::size_t w) {
+    const Wall& wall = walls[w].wall;
+    particles.vy[k] = wall.vy;
+    particles.y[k] = wall.py;
+  });
 }
 
 void System::integrate() {

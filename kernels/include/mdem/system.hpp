@@ -64,6 +64,15 @@ class System {
   void rebuild();
   [[nodiscard]] bool needs_rebuild() const;
   void apply_end_constraints();
+  /// f(array index, wall index) for every membrane end disc tied to a wall.
+  template <class F>
+  void for_each_tied_end(F&& f) const {
+    for (const MembraneChain& m : membranes) {
+      if (m.ids.empty()) continue;
+      if (m.wall_first >= 0) f(particles.index_of[m.ids.front()], static_cast<std::size_t>(m.wall_first));
+      if (m.wall_last >= 0) f(particles.index_of[m.ids.back()], static_cast<std::size_t>(m.wall_last));
+    }
+  }
 
   bool stale_ = true;
   double growth_since_build_ = 0.0;  // m
