@@ -70,7 +70,7 @@ ContactParams platen_law(const Scene& s) {
 /// its TOML is the cache key.
 std::string reference_key(const Scene& s) {
   // bump when the preparation changes, so that no stale cached assembly is reused
-  constexpr const char* preparation_version = "mdem reference assembly v2\n";
+  constexpr const char* preparation_version = "mdem reference assembly v3\n";
   Scene k = s;
   const Scene d;
   k.contact.alpha = d.contact.alpha;
@@ -146,7 +146,7 @@ bool settle(System& sys, const Scene& sc, bool membranes,
       const BiaxialMeasures m = measure_biaxial(sys);
       if (membranes) {
         // the membrane shrinks with the specimen without storing stress
-        for (MembraneChain& mc : sys.membranes) mc.reset_rest_lengths(sys.particles);
+        for (MembraneChain& mc : sys.membranes) mc.reset_rest_lengths(sys.particles, true);
         calibrate_membrane_offsets(sys);
         const double boundary = m.platen_stress + m.membrane_load / (m.area / m.height * thickness);
         if (m.sigma(1, 1) > 0 && boundary > 0)
@@ -319,7 +319,7 @@ void prepare_reference(System& sys, const Scene& sc, const ParticleFile* file, P
   settle(sys, sc, true, sc.preparation.max_cycles, "consolidate", progress, log);
   sys.params.local_damping = 0.0;
   settle(sys, sc, true, sc.preparation.max_cycles, "relax", progress, log);
-  for (MembraneChain& m : sys.membranes) m.reset_rest_lengths(sys.particles);
+  for (MembraneChain& m : sys.membranes) m.reset_rest_lengths(sys.particles, true);
   log(fmt("reference assembly ready after %llu cycles, %.1f s",
           static_cast<unsigned long long>(sys.cycle),
           std::chrono::duration<double>(Clock::now() - t0).count()));

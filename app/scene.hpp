@@ -49,7 +49,7 @@ struct Scene {
   struct Membrane {
     double radius = 0.008;         // m, chain disc radius
     double density = 2600.0;       // kg/m^3
-    double k_link = 1.0e6;         // N/m, link stiffness
+    double k_link = 1.0e7;         // N/m, link stiffness
     double damping_ratio = 0.05;   // -, link dashpot
     double local_damping = 0.7;    // -, Cundall local damping of the chain discs (a boundary device)
     friend bool operator==(const Membrane&, const Membrane&) = default;

@@ -98,7 +98,8 @@ void attach_membranes(System& sys, const MembraneSpec& m) {
   const double y0 = sys.walls[wall_bottom].wall.py, y1 = sys.walls[wall_top].wall.py;
   const double xl = sys.walls[wall_left].wall.px, xr = sys.walls[wall_right].wall.px;
   const double h = y1 - y0;
-  const auto n = static_cast<std::size_t>(std::floor(h / (2.0 * m.radius))) + 1;
+  // neighbours overlap slightly (spacing <= 2 r): no gap anywhere, and no link starts stretched
+  const auto n = static_cast<std::size_t>(std::ceil(h / (2.0 * m.radius))) + 1;
   const double spacing = h / static_cast<double>(n - 1);
   for (int side = 0; side < 2; ++side) {
     MembraneChain c;

@@ -125,12 +125,13 @@ void MembraneChain::damp(Particles& p) const {
   }
 }
 
-void MembraneChain::reset_rest_lengths(const Particles& p) {
+void MembraneChain::reset_rest_lengths(const Particles& p, bool cap_at_touching) {
   const std::size_t n = ids.size();
   rest.assign(closed ? n : (n > 0 ? n - 1 : 0), 0.0);
   for (std::size_t k = 0; k < rest.size(); ++k) {
     const std::uint32_t a = p.index_of[ids[k]], b = p.index_of[ids[(k + 1) % n]];
-    rest[k] = std::hypot(p.x[b] - p.x[a], p.y[b] - p.y[a]);
+    const double len = std::hypot(p.x[b] - p.x[a], p.y[b] - p.y[a]);
+    rest[k] = cap_at_touching ? std::min(len, p.radius[a] + p.radius[b]) : len;
   }
 }
 

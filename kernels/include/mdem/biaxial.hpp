@@ -65,7 +65,7 @@ std::vector<WallSpec> frame_walls(double width, double height, const ContactPara
 struct MembraneSpec {
   double radius = 0.008;        // m
   double density = 2600.0;      // kg/m^3
-  double k_link = 1.0e6;        // N/m
+  double k_link = 1.0e7;        // N/m
   double damping_ratio = 0.05;  // -
   double pressure = 1.32e5;     // Pa
   double local_damping = 0.7;   // -, of the chain discs

@@ -47,7 +47,7 @@ struct WallContacts {
 struct MembraneChain {
   std::vector<std::uint32_t> ids;  // chain order
   std::vector<double> rest;        // m, rest length of link k (between ids[k] and ids[k+1])
-  double k_link = 1.0e6;           // N/m, link stiffness
+  double k_link = 1.0e7;           // N/m, link stiffness
   double damping_ratio = 0.05;     // -, link dashpot as a fraction of critical
   double pressure = 0.0;           // Pa, follower pressure
   int inside = +1;                 // +1: the inside is to the right of the chain direction (R = -90
@@ -71,8 +71,9 @@ struct MembraneChain {
   /// Cundall local damping of the chain discs: F -= local_damping |F| sign(v), per component, on
   /// the total force. Call once all forces are in.
   void damp(Particles& p) const;
-  /// Sets every rest length to the current spacing.
-  void reset_rest_lengths(const Particles& p);
+  /// Sets every rest length to the current spacing; with cap_at_touching, at most the sum of the
+  /// two radii (then a link is never slack across a gap a disc could pass).
+  void reset_rest_lengths(const Particles& p, bool cap_at_touching = false);
   /// Link force (N, tension positive) of link k.
   [[nodiscard]] double link_force(const Particles& p, std::size_t k) const;
   /// Chain length (m): the sum of the distances between consecutive centres.
