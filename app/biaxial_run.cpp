@@ -532,6 +532,8 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
       {"tracers", static_cast<std::int64_t>(n_tracers)},
       {"rebuilds", static_cast<std::int64_t>(sys.rebuilds)},
   };
+  // the effective parameters, as in scene.toml
+  if (!opt.scene_text.empty()) summary.insert("scene", toml::parse(opt.scene_text));
   std::ostringstream js;
   js << toml::json_formatter{summary} << '\n';
   out.write_text("summary.json", js.str());

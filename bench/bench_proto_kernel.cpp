@@ -1,10 +1,13 @@
 // The prototype fast kernel (proto_kernel.hpp) against the library's kernels, on the same contact
 // list as BM_pair_forces. Before timing, each configuration checks the prototype against the
 // reference kernel over every contact and every output array; counter "mismatch" is the number
-// of doubles that differ in any bit, "max_rel" the largest relative difference (0: bitwise).
+// of doubles (and state bytes) that differ in any bit, "max_rel" the largest relative difference
+// (0: bitwise), from the packing's zero history; "mismatch_slip"/"max_rel_slip" the same from a
+// random history under which "sliding_slip" contacts slide and "rolling_slip" roll-slip.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <random>
 
 #include "bench_common.hpp"
 #include "mdem/integrate.hpp"
@@ -45,13 +48,32 @@ void BM_proto_pair_forces(benchmark::State& state) {
   const SystemParams sp = table1_system(alpha, Kernel::fast);
   const LawVariant v = variant_for(sp.specimen);
 
-  // agreement with the reference kernel: three passes each, so that the history feeds back
-  ContactList ref = prep->contacts, pro = prep->contacts;
-  for (int k = 0; k < 3; ++k) {
-    pair_forces(sp.specimen, v, prep->particles, ref, 0, ref.size(), sp.dt, Kernel::reference);
-    proto_pair_forces(sp.specimen, v, prep->particles, pro, 0, pro.size(), sp.dt);
+  // agreement with the reference kernel: three passes each, so that the history feeds back;
+  // once from the packing's zero history (every contact sticks), once from a seeded random
+  // history large enough that many contacts slide and roll-slip (both branches exercised)
+  auto agreement = [&](const ContactList& start, double& slid, double& rolled) {
+    ContactList ref = start, pro = start;
+    for (int k = 0; k < 3; ++k) {
+      pair_forces(sp.specimen, v, prep->particles, ref, 0, ref.size(), sp.dt, Kernel::reference);
+      proto_pair_forces(sp.specimen, v, prep->particles, pro, 0, pro.size(), sp.dt);
+    }
+    slid = rolled = 0;
+    for (std::size_t c = 0; c < ref.size(); ++c) {
+      slid += (ref.state[c] & ContactState::sliding) ? 1 : 0;
+      rolled += (ref.state[c] & ContactState::rolling_slip) ? 1 : 0;
+    }
+    return compare(ref, pro);
+  };
+  double slid0 = 0, rolled0 = 0, slid1 = 0, rolled1 = 0;
+  const Agreement agree = agreement(prep->contacts, slid0, rolled0);
+  ContactList hot = prep->contacts;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> us(-2e-4, 2e-4), tr(-0.1, 0.1);  // m, rad
+  for (std::size_t c = 0; c < hot.size(); ++c) {
+    hot.u_s[c] = us(rng);
+    hot.theta_r[c] = tr(rng);
   }
-  const Agreement agree = compare(ref, pro);
+  const Agreement agree_slip = agreement(hot, slid1, rolled1);
 
   ContactList cl = prep->contacts;
   for (auto _ : state) {
@@ -63,6 +85,10 @@ void BM_proto_pair_forces(benchmark::State& state) {
   state.counters["rolling"] = v.rolling ? 1 : 0;
   state.counters["mismatch"] = agree.mismatch;
   state.counters["max_rel"] = agree.max_rel;
+  state.counters["mismatch_slip"] = agree_slip.mismatch;
+  state.counters["max_rel_slip"] = agree_slip.max_rel;
+  state.counters["sliding_slip"] = slid1;       // contacts sliding in the random-history check
+  state.counters["rolling_slip"] = rolled1;     // contacts at the rolling limit there
 }
 BENCHMARK(BM_proto_pair_forces)
     ->ArgNames({"alpha", "threads"})

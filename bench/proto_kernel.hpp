@@ -10,7 +10,8 @@
 //  1. raw __restrict pointers for every array, taken outside the loop: the uint8_t `state` store
 //     otherwise may alias the vectors' own data pointers (char aliases everything), which the
 //     compiler must then reload every iteration;
-//  2. the parameters hoisted into locals (sqrt(k_n), sqrt(k_s) once per call);
+//  2. the parameters hoisted into locals (sqrt(k_n), sqrt(k_s) once per call; the slip limits
+//     keep their division, limit / k, so that the results stay bitwise equal);
 //  3. no early return and no if/else on the contact state: every branch of the law is computed
 //     and chosen with a select (?:), so the loop body is one basic block;
 //  4. the runtime RollingLever switch replaced by loop-invariant 0/1 weights (exact);
@@ -66,7 +67,6 @@ void proto_fast_pass(const ContactParams& p, const Particles& s, ContactList& cl
   const double coh = p.cohesion, mcoh = p.moment_cohesion;
   const double two_zeta = 2.0 * p.damping_ratio;
   const double sqrt_kn = std::sqrt(kn), sqrt_ks = std::sqrt(ks);
-  const double inv_ks = 1.0 / ks, inv_kr = 1.0 / kr;
   // the lever kind as loop-invariant 0/1 weights: a select on a loop-invariant bool makes g++
   // unswitch the loop, and some of the versions then fail to vectorise
   const double lever_mean = p.lever == RollingLever::mean_radius ? 1.0 : 0.0;
@@ -120,7 +120,7 @@ void proto_fast_pass(const ContactParams& p, const Particles& s, ContactList& cl
     if constexpr (V.cohesion) shear_limit += coh;
     const double ft_spring = -ks * us;
     const bool sliding = std::abs(ft_spring) >= shear_limit;
-    const double us_slip = std::copysign(shear_limit * inv_ks, us);
+    const double us_slip = std::copysign(shear_limit / ks, us);
     double ft_stick = ft_spring;
     if constexpr (V.damping) ft_stick -= cs * vt;
     us = sliding ? us_slip : us;
@@ -140,7 +140,7 @@ void proto_fast_pass(const ContactParams& p, const Particles& s, ContactList& cl
       if constexpr (V.cohesion) moment_limit += mcoh;
       const double m_spring = -kr * tr;
       rslip = std::abs(m_spring) >= moment_limit;
-      const double tr_slip = std::copysign(moment_limit * inv_kr, tr);
+      const double tr_slip = std::copysign(moment_limit / kr, tr);
       double m_stick = m_spring;
       if constexpr (V.damping) m_stick -= eta_r * wr;
       tr = rslip ? tr_slip : tr;

@@ -80,6 +80,8 @@ def main():
     ap.add_argument("--max-wait", type=float, default=300.0, help="s to wait for quiet")
     ap.add_argument("--redo", action="store_true",
                     help="re-run the entries of OUT disturbed by more than --quiet; keep the better")
+    ap.add_argument("--force", action="store_true",
+                    help="with --redo: re-run every entry the filter selects and keep the new run")
     args, extra = ap.parse_known_args()
     names = subprocess.run([args.exe, "--benchmark_list_tests=true", f"--benchmark_filter={args.filter}"],
                            capture_output=True, text=True, check=True).stdout.split()
@@ -89,7 +91,8 @@ def main():
         merged = json.load(open(args.out))
         for b in merged["benchmarks"]:
             previous.setdefault(b["run_name"], b.get("other_cpu", 99.0))
-        names = [n for n in names if previous.get(n, 99.0) >= args.quiet]
+        if not args.force:
+            names = [n for n in names if previous.get(n, 99.0) >= args.quiet]
     for name in names:
         best = None
         for attempt in range(1, args.tries + 1):
@@ -106,7 +109,7 @@ def main():
             b["other_cpu"] = round(other, 3)
             b["tries"] = attempt
         if name in previous:
-            if other >= previous[name]:
+            if other >= previous[name] and not args.force:
                 continue
             old = merged["benchmarks"]
             at = next(k for k, b in enumerate(old) if b["run_name"] == name)
