@@ -1,5 +1,7 @@
 #include "mdem/contacts.hpp"
 
+#include "pair_kernel_fast.hpp"
+
 #include "mdem/threading.hpp"
 
 #include <algorithm>
@@ -136,10 +138,7 @@ void reference_pass(const ContactParams& p, const Particles& s, ContactList& cl,
 template <LawVariant V>
 void fast_pass(const ContactParams& p, const Particles& s, ContactList& cl, std::size_t begin,
                std::size_t end, double dt) {
-  const auto n = static_cast<std::ptrdiff_t>(end - begin);
-  const auto b0 = static_cast<std::ptrdiff_t>(begin);
-#pragma omp parallel for simd schedule(static) if (n > parallel_threshold)
-  for (std::ptrdiff_t k = 0; k < n; ++k) one_contact<V>(p, s, cl, static_cast<std::size_t>(b0 + k), dt);
+  detail::fast_pass_simd<V>(p, s, cl, begin, end, dt);
 }
 
 }  // namespace
