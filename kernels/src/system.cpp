@@ -10,6 +10,40 @@
 
 namespace mdem {
 
+namespace {
+// Interleaves the bits of x and y (16 bits each): the Z-order index of a cell.
+std::uint32_t morton(std::uint32_t x, std::uint32_t y) {
+  auto spread = [](std::uint32_t v) {
+    v &= 0xffffu;
+    v = (v | (v << 8)) & 0x00ff00ffu;
+    v = (v | (v << 4)) & 0x0f0f0f0fu;
+    v = (v | (v << 2)) & 0x33333333u;
+    v = (v | (v << 1)) & 0x55555555u;
+    return v;
+  };
+  return spread(x) | (spread(y) << 1);
+}
+
+// The discs in the order of their cells along the Z curve (cells in row-major order when the
+// grid exceeds 65536 cells a side), keeping the counting-sort order inside each cell.
+std::vector<std::uint32_t> morton_order(const CellList& cl) {
+  const auto ncell = static_cast<std::uint32_t>(cl.nx) * static_cast<std::uint32_t>(cl.ny);
+  std::vector<std::uint32_t> cells(ncell);
+  std::iota(cells.begin(), cells.end(), 0u);
+  if (cl.nx <= 65536 && cl.ny <= 65536) {
+    std::vector<std::uint32_t> code(ncell);
+    for (std::uint32_t c = 0; c < ncell; ++c)
+      code[c] = morton(c % static_cast<std::uint32_t>(cl.nx), c / static_cast<std::uint32_t>(cl.nx));
+    std::stable_sort(cells.begin(), cells.end(), [&](std::uint32_t a, std::uint32_t b) { return code[a] < code[b]; });
+  }
+  std::vector<std::uint32_t> order;
+  order.reserve(cl.sorted.size());
+  for (const std::uint32_t c : cells)
+    order.insert(order.end(), cl.sorted.begin() + cl.cell_start[c], cl.sorted.begin() + cl.cell_start[c + 1]);
+  return order;
+}
+}  // namespace
+
 void System::rebuild() {
   Particles& p = particles;
   double r_max = 0.0;
@@ -17,8 +51,10 @@ void System::rebuild() {
   const double cell = 2.0 * r_max + params.skin;
   cells_.build(p, cell);
   if (params.reorder) {
-    p.permute(cells_.sorted);
-    std::iota(cells_.sorted.begin(), cells_.sorted.end(), 0u);
+    // discs sorted along a Z-order (Morton) curve of their cells: neighbours in space are close in
+    // memory in both directions; each cell stays contiguous. Results do not depend on the order.
+    p.permute(morton_order(cells_));
+    cells_.build(p, cell);
   }
   const auto pairs = candidate_pairs(p, cells_, params.skin);
   contacts.rebuild(p, pairs);
