@@ -1,26 +1,6 @@
-// A prototype of the fast contact-wise kernel, restructured so that g++ 12 vectorises it; to be
-// folded into kernels/src/contacts.cpp (fast_pass / one_contact) once measured. Same law, same
-// arithmetic in the same order as contact_law<V>() + disc_disc_geometry(), so the results match
-// the reference kernel bit for bit when the compiler does not contract a*b+c into an FMA
-// differently (checked by bench_proto_kernel.cpp). It follows the law as being revised in
-// kernels/ at the time of writing: effective_mass() for bodies of infinite mass, and no rolling
-// element when the moment limit is 0.
-//
-// Changes against the kernel's fast_pass:
-//  1. raw __restrict pointers for every array, taken outside the loop: the uint8_t `state` store
-//     otherwise may alias the vectors' own data pointers (char aliases everything), which the
-//     compiler must then reload every iteration;
-//  2. the parameters hoisted into locals (sqrt(k_n), sqrt(k_s) once per call; the slip limits
-//     keep their division, limit / k, so that the results stay bitwise equal);
-//  3. no early return and no if/else on the contact state: every branch of the law is computed
-//     and chosen with a select (?:), so the loop body is one basic block;
-//  4. the runtime RollingLever switch replaced by loop-invariant 0/1 weights (exact);
-//  5. the loop body written in the loop: both compilers refused to inline one_contact<V> into
-//     the OpenMP loop ("too costly"), which alone blocks vectorisation;
-//  6. `omp parallel` + a hand-computed static block per thread + `omp simd` on it, instead of
-//     `omp parallel for simd` (clang cannot count the iterations of the latter here), with every
-//     pointer and parameter a local of the parallel region;
-//  7. the state bits built with bitwise operations on the bools (clang: && fails on rolling).
+// Prototypes for the fast kernels, measured against the kernels in bench_proto_kernel.cpp before
+// they are folded into kernels/. The pair kernel prototype is folded (kernels/src/
+// pair_kernel_fast.hpp); the branch-free and packed gathers below are still prototypes.
 #pragma once
 
 #include <cmath>
@@ -35,150 +15,12 @@
 
 namespace mdem::bench {
 
-template <LawVariant V>
-void proto_fast_pass(const ContactParams& p, const Particles& s, ContactList& cl, std::size_t begin,
-                     std::size_t end, double dt) {
-  const auto b0 = static_cast<std::ptrdiff_t>(begin), b1 = static_cast<std::ptrdiff_t>(end);
-#pragma omp parallel firstprivate(dt, b0, b1)
-  {
-  // every pointer and parameter is a local of the parallel region: shared (captured) variables
-  // are read through memory that the uint8_t store may alias, and clang then cannot vectorise
-  const std::uint32_t* __restrict ci = cl.i.data();
-  const std::uint32_t* __restrict cj = cl.j.data();
-  const double* __restrict x = s.x.data();
-  const double* __restrict y = s.y.data();
-  const double* __restrict vx = s.vx.data();
-  const double* __restrict vy = s.vy.data();
-  const double* __restrict w = s.omega.data();
-  const double* __restrict rad = s.radius.data();
-  const double* __restrict im = s.inv_mass.data();
-  double* __restrict us_ = cl.u_s.data();
-  double* __restrict tr_ = cl.theta_r.data();
-  double* __restrict fx_ = cl.fx.data();
-  double* __restrict fy_ = cl.fy.data();
-  double* __restrict fn_ = cl.fn.data();
-  double* __restrict ft_ = cl.ft.data();
-  double* __restrict mo_ = cl.moment.data();
-  double* __restrict ti_ = cl.torque_i.data();
-  double* __restrict tj_ = cl.torque_j.data();
-  std::uint8_t* __restrict st_ = cl.state.data();
-
-  const double kn = p.kn, ks = p.ks, kr = p.kr, mu = p.mu, eta_r = p.eta_r, alpha = p.alpha;
-  const double coh = p.cohesion, mcoh = p.moment_cohesion;
-  const double two_zeta = 2.0 * p.damping_ratio;
-  const double sqrt_kn = std::sqrt(kn), sqrt_ks = std::sqrt(ks);
-  // the lever kind as loop-invariant 0/1 weights: a select on a loop-invariant bool makes g++
-  // unswitch the loop, and some of the versions then fail to vectorise
-  const double lever_mean = p.lever == RollingLever::mean_radius ? 1.0 : 0.0;
-  const double lever_min = p.lever == RollingLever::min_radius ? 1.0 : 0.0;
-  const double lever_width = p.lever == RollingLever::contact_width ? 1.0 : 0.0;
-
-  // static blocks computed by hand into locals: with `omp parallel for simd` the loop bounds live
-  // in memory that the uint8_t store may alias, and clang then gives up ("could not determine
-  // number of loop iterations")
-  const std::ptrdiff_t nt = omp_get_num_threads(), t = omp_get_thread_num();
-  const std::ptrdiff_t chunk = (b1 - b0 + nt - 1) / nt;
-  const std::ptrdiff_t lo = b0 + t * chunk;
-  const std::ptrdiff_t hi = lo + chunk < b1 ? lo + chunk : b1;
-#pragma omp simd
-  for (std::ptrdiff_t c = lo; c < hi; ++c) {
-    const std::uint32_t a = ci[c], b = cj[c];
-    // geometry (disc_disc_geometry)
-    const double ri = rad[a], rj = rad[b];
-    const double dx = x[b] - x[a], dy = y[b] - y[a];
-    const double dist = std::sqrt(dx * dx + dy * dy);
-    const double inv = 1.0 / dist;
-    const double nx = dx * inv, ny = dy * inv;
-    const double delta = ri + rj - dist;
-    const double arm_i = ri - 0.5 * delta, arm_j = rj - 0.5 * delta;
-    const double dvx = vx[b] - vx[a], dvy = vy[b] - vy[a];
-    const double wi = w[a], wj = w[b];
-    const double mi = 1.0 / im[a], mj = 1.0 / im[b];
-    // effective_mass(): a body of infinite mass (inv_mass = 0) acts like a wall
-    const bool inf_i = std::isinf(mi), inf_j = std::isinf(mj);
-    const double m_eff = inf_i ? (inf_j ? 0.0 : mj) : (inf_j ? mi : mi * mj / (mi + mj));
-    const bool touching = delta > 0.0;
-
-    const double tx = -ny, ty = nx;
-    const double vn = dvx * nx + dvy * ny;
-    const double vt = dvx * tx + dvy * ty - (wi * arm_i + wj * arm_j);
-
-    // normal
-    const double en = kn * delta;
-    double fn = en, cs = 0.0;
-    if constexpr (V.damping) {
-      const double crit = two_zeta * std::sqrt(m_eff);
-      const double cn = crit * sqrt_kn;
-      cs = crit * sqrt_ks;
-      fn -= cn * vn;
-    }
-    fn = fn > 0.0 ? fn : 0.0;
-
-    // shear (stick/slip)
-    double us = us_[c] + vt * dt;
-    double shear_limit = mu * en;
-    if constexpr (V.cohesion) shear_limit += coh;
-    const double ft_spring = -ks * us;
-    const bool sliding = std::abs(ft_spring) >= shear_limit;
-    const double us_slip = std::copysign(shear_limit / ks, us);
-    double ft_stick = ft_spring;
-    if constexpr (V.damping) ft_stick -= cs * vt;
-    us = sliding ? us_slip : us;
-    double ft = sliding ? -ks * us_slip : ft_stick;
-
-    // rolling
-    double tr = 0.0, mom = 0.0;
-    bool rslip = false;
-    if constexpr (V.rolling) {
-      const double r_eff = ri * rj / (ri + rj);
-      const double width = delta > 0.0 ? 2.0 * std::sqrt(r_eff * (delta > 0.0 ? delta : 0.0)) : 0.0;
-      const double lever = lever_mean * (0.5 * (ri + rj)) + lever_min * (ri < rj ? ri : rj) +
-                           lever_width * width;  // exact: the other two terms are +0
-      const double wr = wi - wj;
-      tr = tr_[c] + wr * dt;
-      double moment_limit = alpha * lever * en;
-      if constexpr (V.cohesion) moment_limit += mcoh;
-      const double m_spring = -kr * tr;
-      rslip = std::abs(m_spring) >= moment_limit;
-      const double tr_slip = std::copysign(moment_limit / kr, tr);
-      double m_stick = m_spring;
-      if constexpr (V.damping) m_stick -= eta_r * wr;
-      tr = rslip ? tr_slip : tr;
-      mom = rslip ? -kr * tr_slip : m_stick;
-      // no rolling element when the limit is 0 (alpha = M_c = 0): free rolling
-      const bool element = moment_limit > 0.0;
-      rslip = element & rslip;
-      tr = element ? tr : 0.0;
-      mom = element ? mom : 0.0;
-    }
-
-    // an open contact carries nothing and forgets
-    fn = touching ? fn : 0.0;
-    ft = touching ? ft : 0.0;
-    mom = touching ? mom : 0.0;
-    us_[c] = touching ? us : 0.0;
-    tr_[c] = touching ? tr : 0.0;
-    fn_[c] = fn;
-    ft_[c] = ft;
-    mo_[c] = mom;
-    fx_[c] = fn * nx - ft * ny;
-    fy_[c] = fn * ny + ft * nx;
-    ti_[c] = touching ? -arm_i * ft + mom : 0.0;
-    tj_[c] = touching ? -arm_j * ft - mom : 0.0;
-    // bitwise, not &&/?: : clang otherwise fails on the rolling variants ("cannot identify array
-    // bounds")
-    st_[c] = static_cast<std::uint8_t>(static_cast<int>(touching) |
-                                       (static_cast<int>(touching & sliding) << 1) |
-                                       (static_cast<int>(touching & rslip) << 2));
-  }
-  }
-}
-
-/// Same entry point as mdem::pair_forces(…, Kernel::fast), with the prototype kernel.
+/// The prototype pair kernel has been folded into kernels/src/pair_kernel_fast.hpp (the rules that
+/// make it vectorise are written there); this entry point now runs that kernel, so the prototype
+/// cycle below measures it together with the prototype gather.
 inline void proto_pair_forces(const ContactParams& p, LawVariant v, const Particles& parts,
                               ContactList& cl, std::size_t begin, std::size_t end, double dt) {
-  if (begin >= end) return;
-  dispatch_variant(v, [&]<LawVariant V>() { proto_fast_pass<V>(p, parts, cl, begin, end, dt); });
+  pair_forces(p, v, parts, cl, begin, end, dt, Kernel::fast);
 }
 
 }  // namespace mdem::bench
