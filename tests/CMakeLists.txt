@@ -2,7 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One executable per concept (tests/test_<concept>.cpp); ctest runs every test case.
-# test_scene*.cpp link the scene library, test_viz*.cpp the VTK writers, the rest the kernels.
+# test_scene*.cpp link the scene library, test_viz*.cpp the VTK writers, test_app*.cpp the app,
+# test_analysis*.cpp the analysis library, the rest the kernels.
 function(mdem_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
@@ -25,6 +26,8 @@ foreach(src ${MDEM_TESTS})
     if(MDEM_WITH_VTK)
       mdem_test(${name} mdem_app)
     endif()
+  elseif(name MATCHES "^test_analysis")
+    mdem_test(${name} mdem_analysis)
   else()
     mdem_test(${name} mdem_kernels)
   endif()
