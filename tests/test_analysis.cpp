@@ -70,7 +70,9 @@ TEST(LocalStrain, AffineFieldGivesTheExactLagrangeStrainEverywhere) {
       ASSERT_NEAR(s.ev[k], -(E(0, 0) + E(1, 1)), tol);
     }
     // a circle of 1.2 spacings may hold only 2 centres; from ~10 centres on, nearly every disc has a fit
-    if (radius > 0.015) EXPECT_GE(checked, a.size() - a.size() / 100) << "strain undefined for > 1 % of the discs";
+    if (radius > 0.015) {
+      EXPECT_GE(checked, a.size() - a.size() / 100) << "strain undefined for > 1 % of the discs";
+    }
   }
   // about 10 centres in the circle that neighbour_radius gives for 10
   const std::vector<double> areas = analysis::cell_areas(a);
