@@ -10,10 +10,13 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <tuple>
 #include <toml++/toml.h>
 
+#include "analysis_run.hpp"
+#include "mdem/analysis.hpp"
 #include "mdem/biaxial.hpp"
 #include "mdem/integrate.hpp"
 #include "output.hpp"
@@ -83,6 +86,7 @@ std::string reference_key(const Scene& s) {
   k.tracers = d.tracers;
   k.output = d.output;
   k.run = d.run;
+  k.analysis = d.analysis;
   return preparation_version + to_toml(k);
 }
 
@@ -325,6 +329,18 @@ void prepare_reference(System& sys, const Scene& sc, const ParticleFile* file, P
           std::chrono::duration<double>(Clock::now() - t0).count()));
 }
 
+/// The analysis frame of a snapshot (stages/frame_NNNN.bin), beside its particles_NNNN.vtu.
+void save_snapshot_frame(const OutputFolder& out, const System& sys, int snapshot, int stage, double cycle,
+                         double time, double eps11, double epsv, double ratio, const BiaxialMeasures& m) {
+  analysis::Frame f = analysis::capture_frame(sys);
+  f.stage = stage;
+  f.cycle = cycle, f.time = time, f.eps11 = eps11, f.epsv = epsv, f.ratio = ratio;
+  f.sigma11 = m.sigma(1, 1), f.sigma22 = m.sigma(0, 0);
+  const std::filesystem::path file = out.path(frame_file_name(snapshot));
+  std::filesystem::create_directories(file.parent_path());
+  save_frame(file, f);
+}
+
 }  // namespace
 
 int run_scene(const Scene& sc, const RunOptions& opt) {
@@ -446,6 +462,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   History history(out.path("history.csv"));
   Snapshots snaps(out, sc.output.contacts);
   std::size_t next_stage = 0;
+  int snapshot = 0;  // number of the next snapshot (particles_NNNN.vtu, stages/frame_NNNN.bin)
   const std::uint64_t c0 = sys.cycle;
   const auto t_comp = Clock::now();
   double peak_ratio = 0, eps_at_peak = 0, max_membrane_share = 0;
@@ -492,6 +509,8 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
                      m.unbalanced_ratio, share, m.area, m.height});
       if (stage || extra) {
         snaps.write(sys, m, static_cast<double>(sys.cycle - c0), t, eps11, epsv, ratio);
+        save_snapshot_frame(out, sys, snapshot++, stage ? static_cast<int>(next_stage) : -1,
+                            static_cast<double>(sys.cycle - c0), t, eps11, epsv, ratio, m);
         if (stage) ++next_stage;
       }
       const double secs = std::chrono::duration<double>(Clock::now() - t_comp).count();
@@ -506,6 +525,14 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   const double comp_seconds = std::chrono::duration<double>(Clock::now() - t_comp).count();
   const double wall_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   save_state(out.path("final.state"), sys, {});
+
+  // the paper's section 4 measures from the stage frames
+  std::optional<AnalysisResult> an;
+  if (sc.analysis.enabled && platens) {
+    const auto t_an = Clock::now();
+    an = analyse_run(out.dir(), sc.analysis, [&](const std::string& line) { log(line); });
+    log(fmt("analysis: %.1f s", std::chrono::duration<double>(Clock::now() - t_an).count()));
+  }
 
   std::size_t n_inner = 0;
   for (std::size_t k = 0; k < sys.particles.size(); ++k) n_inner += sys.particles.is_inner(k) ? 1 : 0;
@@ -532,6 +559,17 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
       {"tracers", static_cast<std::int64_t>(n_tracers)},
       {"rebuilds", static_cast<std::int64_t>(sys.rebuilds)},
   };
+  if (an) {
+    toml::array discs;
+    for (auto c : an->band_discs) discs.push_back(static_cast<std::int64_t>(c));
+    summary.insert("band", toml::table{{"angle_deg", an->band.angle},
+                                       {"inclination_deg", an->band.inclination},
+                                       {"thickness_d50", an->band.thickness / an->d50},
+                                       {"contrast", an->band.contrast},
+                                       {"d50_m", an->d50},
+                                       {"band_width_d50", an->band_width / an->d50},
+                                       {"band_discs", discs}});
+  }
   // the effective parameters, as in scene.toml
   if (!opt.scene_text.empty()) summary.insert("scene", toml::parse(opt.scene_text));
   std::ostringstream js;

@@ -1,7 +1,8 @@
-// mdem: the command-line driver. `mdem run [SCENE] ...`, `mdem check SCENE`.
+// mdem: the command-line driver. `mdem run [SCENE] ...`, `mdem check SCENE`, `mdem analyse DIR`.
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "analysis_run.hpp"
 #include "biaxial_run.hpp"
 #include "scene.hpp"
 
@@ -30,6 +31,12 @@ int main(int argc, char** argv) {
   check->add_option("scene", check_file, "Scene file (TOML)")->required();
   check->add_option("--set,-s", check_sets, "Override a scene value, KEY=VALUE");
 
+  auto* analyse = app.add_subcommand("analyse", "Analyse a run folder again (rotation, local strain, bands)");
+  std::string analyse_dir;
+  std::vector<std::string> analyse_sets;
+  analyse->add_option("dir", analyse_dir, "Run folder (with stages/frame_NNNN.bin)")->required();
+  analyse->add_option("--set,-s", analyse_sets, "Override an analysis value, e.g. analysis.band_width=5");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -42,6 +49,15 @@ int main(int argc, char** argv) {
       const mdem::Scene s = mdem::load_scene(check_file, check_sets);
       std::cout << mdem::to_toml(s);
       std::cerr << check_file << ": valid scene\n";
+      return 0;
+    }
+    if (*analyse) {
+      // the run's own scene, with the overrides
+      const std::filesystem::path dir = analyse_dir;
+      if (!std::filesystem::is_directory(dir))
+        throw mdem::InputError(analyse_dir + ": not a run folder");
+      const mdem::Scene s = mdem::load_scene(dir / "scene.toml", analyse_sets);
+      mdem::analyse_run(dir, s.analysis, [](const std::string& line) { std::cout << line << '\n'; });
       return 0;
     }
     if (threads >= 0) sets.push_back("run.threads=" + std::to_string(threads));

@@ -108,6 +108,12 @@ const std::array kFields = {
     MDEM_FIELD(output, stages, "-", "eps11 of the snapshots, ascending"),
     MDEM_FIELD(output, contacts, "", "write the contacts VTU with every snapshot"),
 
+    MDEM_FIELD(analysis, enabled, "", "analyse the stages when the run ends (also: mdem analyse DIR)"),
+    MDEM_FIELD(analysis, neighbours, "-", "mean disc centres in the local-strain circle"),
+    MDEM_FIELD(analysis, bands, "-", "observation bands across the main shear band (even)"),
+    MDEM_FIELD(analysis, band_width, "d50", "width of each observation band (0: half the band thickness)"),
+    MDEM_FIELD(analysis, search_window, "d50", "width of the trial strips of the band search"),
+
     MDEM_FIELD(run, threads, "-", "OpenMP threads (0: all cores)"),
     MDEM_FIELD(run, kernel, "", "\"fast\" | \"reference\""),
     MDEM_FIELD(run, cache, "",
@@ -132,6 +138,7 @@ const std::array kSections = {
     Section{"neighbour", "contact detection"},
     Section{"tracers", "the grid of flagged discs (the paper's black discs)"},
     Section{"output", "history rows and VTU snapshots"},
+    Section{"analysis", "rotation, local strain, shear band and band stresses (paper section 4)"},
     Section{"run", "execution"},
 };
 
@@ -625,6 +632,16 @@ void validate(const Scene& s) {
     if (i > 0 && !(o.stages[i] > o.stages[i - 1]))
       fail("output.stages", "must be strictly ascending, got " + fmt_list(o.stages));
   }
+
+  const auto& an = s.analysis;
+  if (!(an.neighbours >= 3.0 && an.neighbours <= 1000.0))
+    fail("analysis.neighbours", "must be in [3, 1000] (a strain fit needs 3 centres), got " + fmt(an.neighbours));
+  at_least("analysis.bands", an.bands, 2);
+  if (an.bands % 2 != 0 || an.bands > 64)
+    fail("analysis.bands", "must be even (the centre line splits them in halves) and <= 64, got " +
+                               std::to_string(an.bands));
+  non_negative("analysis.band_width", an.band_width);
+  positive("analysis.search_window", an.search_window);
 
   at_least("run.threads", s.run.threads, 0);
   if (s.run.threads > 1024)

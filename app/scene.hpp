@@ -107,6 +107,15 @@ struct Scene {
     friend bool operator==(const Output&, const Output&) = default;
   } output;
 
+  struct Analysis {
+    bool enabled = true;            // analyse the stages when the run ends (also: mdem analyse DIR)
+    double neighbours = 10.0;       // -, mean disc centres in the local-strain circle
+    std::int64_t bands = 8;         // -, observation bands across the main shear band (even)
+    double band_width = 0.0;        // d50, width of each observation band (0: half the band thickness)
+    double search_window = 8.0;     // d50, width of the trial strips of the band search
+    friend bool operator==(const Analysis&, const Analysis&) = default;
+  } analysis;
+
   struct Run {
     std::int64_t threads = 0;          // -, OpenMP threads (0: all cores)
     std::string kernel = "fast";       // "fast" | "reference"

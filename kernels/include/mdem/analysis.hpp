@@ -23,6 +23,7 @@ namespace mdem::analysis {
 struct Frame {
   std::int32_t stage = -1;  // index into the run's stage list; -1 for an extra snapshot
   double cycle = 0, time = 0, eps11 = 0, epsv = 0, ratio = 0;  // -, s, -, -, -
+  double sigma11 = 0, sigma22 = 0;  // Pa, the specimen's global stresses (set by the caller)
   double box[4] = {0, 0, 0, 0};  // m: x_min, x_max, y_min, y_max, the tessellation container
   std::vector<double> x, y, r;                 // m
   std::vector<double> vx, vy, omega;           // m/s, rad/s
