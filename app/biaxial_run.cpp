@@ -34,6 +34,7 @@ using Clock = std::chrono::steady_clock;
 RollingLever lever_of(const std::string& s) {
   if (s == "min_radius") return RollingLever::min_radius;
   if (s == "contact_width") return RollingLever::contact_width;
+  if (s == "effective_radius") return RollingLever::effective_radius;
   return RollingLever::mean_radius;
 }
 

@@ -61,7 +61,7 @@ const std::array kFields = {
     MDEM_FIELD(contact, alpha, "-", "rolling resistance coefficient (0: free rolling)"),
     MDEM_FIELD(contact, moment_cohesion, "N m", "rolling cohesive moment M_c"),
     MDEM_FIELD(contact, rolling_lever, "",
-               "B: \"mean_radius\" | \"min_radius\" | \"contact_width\""),
+               "B: \"mean_radius\" | \"min_radius\" | \"effective_radius\" (R*) | \"contact_width\""),
 
     MDEM_FIELD(wall, mu, "-", "platen friction"),
     MDEM_FIELD(wall, alpha, "-", "rolling resistance at the platens (B = r)"),
@@ -571,7 +571,7 @@ void validate(const Scene& s) {
   non_negative("contact.cohesion", c.cohesion);
   non_negative("contact.alpha", c.alpha);
   non_negative("contact.moment_cohesion", c.moment_cohesion);
-  one_of("contact.rolling_lever", c.rolling_lever, {"mean_radius", "min_radius", "contact_width"});
+  one_of("contact.rolling_lever", c.rolling_lever, {"mean_radius", "min_radius", "effective_radius", "contact_width"});
 
   non_negative("wall.mu", s.wall.mu);
   non_negative("wall.alpha", s.wall.alpha);

@@ -327,8 +327,9 @@ TEST(ContactLawRolling, SpringCapAndElasticUnloadingForEveryLever) {
     RollingLever lever;
     double b;  // m, expected B
   };
-  const std::array<Case, 3> cases{{{RollingLever::mean_radius, 0.5 * (r_i + r_j)},
+  const std::array<Case, 4> cases{{{RollingLever::mean_radius, 0.5 * (r_i + r_j)},
                                    {RollingLever::min_radius, r_i},
+                                   {RollingLever::effective_radius, r_eff},
                                    {RollingLever::contact_width, 2.0 * std::sqrt(r_eff * delta)}}};
   for (const double m_c : {0.0, 0.02}) {
     for (const Case& cs : cases) {

@@ -66,6 +66,7 @@ void fast_pass_simd(const ContactParams& p, const Particles& s, ContactList& cl,
   const double lever_mean = p.lever == RollingLever::mean_radius ? 1.0 : 0.0;
   const double lever_min = p.lever == RollingLever::min_radius ? 1.0 : 0.0;
   const double lever_width = p.lever == RollingLever::contact_width ? 1.0 : 0.0;
+  const double lever_eff = p.lever == RollingLever::effective_radius ? 1.0 : 0.0;
 
   // static blocks computed by hand into locals: with `omp parallel for simd` the loop bounds live
   // in memory that the uint8_t store may alias, and clang then gives up ("could not determine
@@ -127,7 +128,7 @@ void fast_pass_simd(const ContactParams& p, const Particles& s, ContactList& cl,
       const double r_eff = ri * rj / (ri + rj);
       const double width = delta > 0.0 ? 2.0 * std::sqrt(r_eff * (delta > 0.0 ? delta : 0.0)) : 0.0;
       const double lever = lever_mean * (0.5 * (ri + rj)) + lever_min * (ri < rj ? ri : rj) +
-                           lever_width * width;  // exact: the other two terms are +0
+                           lever_width * width + lever_eff * r_eff;  // exact: the other terms are +0
       const double wr = wi - wj;
       tr = tr_[c] + wr * dt;
       double moment_limit = alpha * lever * en;

@@ -23,6 +23,7 @@ enum class RollingLever : std::uint8_t {
   mean_radius,    // (r_i + r_j)/2 (default; the classic rolling-friction coefficient)
   min_radius,     // min(r_i, r_j)
   contact_width,  // 2 sqrt(r_eff delta), r_eff = r_i r_j/(r_i + r_j)
+  effective_radius,  // R* = r_i r_j/(r_i + r_j) (half of mean_radius for equal discs)
 };
 
 struct ContactParams {
@@ -164,6 +165,7 @@ inline double contact_elastic_energy(const ContactParams& p, double delta, const
 inline double rolling_lever(RollingLever lever, double r_i, double r_j, double delta) {
   switch (lever) {
     case RollingLever::min_radius: return r_i < r_j ? r_i : r_j;
+    case RollingLever::effective_radius: return r_i * r_j / (r_i + r_j);
     case RollingLever::contact_width: {
       const double r_eff = r_i * r_j / (r_i + r_j);
       return delta > 0.0 ? 2.0 * std::sqrt(r_eff * delta) : 0.0;
