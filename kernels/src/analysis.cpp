@@ -202,18 +202,21 @@ std::vector<double> cell_areas(const Frame& f) {
   // about 5 discs per block, as voro++ recommends
   const double side = std::sqrt(w * h * 5.0 / static_cast<double>(n));
   const int bx = std::max(1, static_cast<int>(w / side)), by = std::max(1, static_cast<int>(h / side));
-  voro::container_poly con(f.box[0], f.box[1], f.box[2], f.box[3], 0.0, 1.0, bx, by, 1, false, false,
+  // a slab about one block thick: a slab much thicker than the cells are wide makes voro++ search
+  // far (1 m for 1 cm cells took seconds per thousand cells); area = prism volume / thickness
+  const double slab = side;
+  voro::container_poly con(f.box[0], f.box[1], f.box[2], f.box[3], 0.0, slab, bx, by, 1, false, false,
                            false, 8);
   for (std::size_t id = 0; id < n; ++id) {
     // a centre outside the container (a membrane disc beyond a wall line) cannot be put
     const double x = std::clamp(f.x[id], f.box[0], f.box[1]);
     const double y = std::clamp(f.y[id], f.box[2], f.box[3]);
-    con.put(static_cast<int>(id), x, y, 0.5, f.r[id]);
+    con.put(static_cast<int>(id), x, y, 0.5 * slab, f.r[id]);
   }
   voro::c_loop_all loop(con);
   voro::voronoicell cell;
   if (loop.start()) do {
-      if (con.compute_cell(cell, loop)) area[static_cast<std::size_t>(loop.pid())] = cell.volume();
+      if (con.compute_cell(cell, loop)) area[static_cast<std::size_t>(loop.pid())] = cell.volume() / slab;
     } while (loop.inc());
   return area;
 }
