@@ -125,8 +125,25 @@ def band_fit(run, snap, final):
     return coef[:2], float(coef[2]), resid
 
 
+def specimen_segment(g, c, v, snap, half_width, box):
+    """The part of the line {g.p + c = v} (g.p + c in d50) that runs through the specimen: from the
+    first to the last inner disc within half_width (d50) of it; the box's chord if there are none."""
+    seg = clip_line(g, c, v, box)
+    if seg is None:
+        return None
+    inner = snap.inner
+    p = np.column_stack([snap.x[inner], snap.y[inner]])
+    near = np.abs(p @ g + c - v) < half_width
+    if near.sum() < 2:
+        return seg
+    d = (seg[1] - seg[0]) / np.linalg.norm(seg[1] - seg[0])
+    t = (p[near] - seg[0]) @ d
+    return seg[0] + t.min() * d, seg[0] + t.max() * d
+
+
 def draw_bands(ax, run, snap, final, label=True, boundaries=True, color="k"):
-    """Centre line (solid) and observation band boundaries (dashed) on a specimen picture."""
+    """Centre line (solid) and observation band boundaries (dashed) on a specimen picture, drawn
+    across the specimen (where its inner discs are)."""
     bj = run.band_json
     nb = int(bj.get("bands", 8))
     w = bj["band_width_m"] / bj["d50_m"]  # band width in d50
@@ -136,17 +153,19 @@ def draw_bands(ax, run, snap, final, label=True, boundaries=True, color="k"):
            float((snap.y - r).min()), float((snap.y + r).max()))
     half = nb // 2
     for j in range(-half, nb - half + 1):
-        seg = clip_line(g, c, j * w, box)
+        if j and not boundaries:
+            continue
+        seg = specimen_segment(g, c, j * w, snap, 1.0, box)
         if seg is None:
             continue
         (x0, y0), (x1, y1) = seg
         if j == 0:
             ax.plot([x0, x1], [y0, y1], color=color, lw=1.0, zorder=5)
-        elif boundaries:
+        else:
             ax.plot([x0, x1], [y0, y1], color=color, lw=0.5, ls=(0, (4, 3)), zorder=5)
     if label:
         for k in range(1, nb + 1):
-            seg = clip_line(g, c, (k - half - 0.5) * w, box)
+            seg = specimen_segment(g, c, (k - half - 0.5) * w, snap, 1.0, box)
             if seg is None:
                 continue
             p = seg[0] if seg[0][0] > seg[1][0] else seg[1]   # the right-hand end
@@ -295,17 +314,18 @@ def fig9(run, stages, path, nums):
     a.legend(fontsize=8, loc="lower left")
     cmap = plt.get_cmap("viridis")
     per_stage = []
+    edges2 = np.arange(-lim, lim + 1e-9, 2.0)
     for k in range(1, len(stages)):
         s = stages[k]
         inc = s["rotation_increment"]
-        xc, m = binned_mean(d[ok], inc[ok], edges)
+        xc, m = binned_mean(d[ok], inc[ok], edges2)
         b.plot(xc, m, color=cmap((k - 1) / max(1, len(stages) - 2)), lw=1.3,
                label="%.1f → %.1f %%" % (100 * stages[k - 1].eps11, 100 * s.eps11))
         mid = ok & (np.abs(d) < w)
         per_stage.append({"from_eps11": stages[k - 1].eps11, "to_eps11": s.eps11,
                           "mean_increment_rad_bands_4_5": float(np.mean(inc[mid])) if mid.any() else None,
                           "mean_increment_rad_outside": float(np.mean(inc[ok & (np.abs(d) > nb / 2 * w)]))})
-    b.set_ylabel("rotation increment of the interval (rad),\nmean per d50 bin")
+    b.set_ylabel("rotation increment of the interval (rad),\nmean per 2 d50 bin")
     b.set_xlabel(r"signed distance from the band centre line along $x_1'$ ($d_{50}$)")
     b.legend(fontsize=7, ncol=2, title=r"$\varepsilon_{11}$ interval", title_fontsize=7)
     fig.tight_layout()
@@ -365,16 +385,16 @@ def fig11(run, stages, path, nums):
     fig.legend(handles=[Patch(color=COMPRESSION, label=r"$\Delta\varepsilon_v$ > +3 % (compression)"),
                         Patch(color=DILATION, label=r"$\Delta\varepsilon_v$ < −3 % (dilation)"),
                         Patch(color=GREY, label="|Δεv| ≤ 3 %")],
-               loc="lower center", ncol=3, fontsize=8, frameon=False)
+               loc="upper center", bbox_to_anchor=(0.5, 0.965), ncol=3, fontsize=8, frameon=False)
     fig.suptitle("%s: local volumetric strain increments between stages (cf. Fig. 11); discs at "
-                 "the end of each interval" % run.label, fontsize=10)
+                 "the end of each interval" % run.label, fontsize=10, y=0.995)
     # shared axes: the union of every stage's specimen
     lo = np.min([[(s.x - s["radius"]).min(), (s.y - s["radius"]).min()] for s in stages[1:]], axis=0)
     hi = np.max([[(s.x + s["radius"]).max(), (s.y + s["radius"]).max()] for s in stages[1:]], axis=0)
     pad = 0.01 * (hi[1] - lo[1])
     axes[0, 0].set_xlim(lo[0] - pad, hi[0] + pad)
     axes[0, 0].set_ylim(lo[1] - pad, hi[1] + pad)
-    fig.tight_layout(rect=(0, 0.06, 1, 0.97), w_pad=0.3)
+    fig.tight_layout(rect=(0, 0.03, 1, 0.94), w_pad=0.3)
     save(fig, path)
     nums["fig11"] = out
 
@@ -454,8 +474,8 @@ def fig14(run, final, path, nums):
         phi = math.degrees(math.asin(min(1.0, radius / centre))) if centre > 0 else float("nan")
         ax.plot(kPa * np.r_[sn, sn[:1]], kPa * np.r_[tau, tau[:1]], ls=ls, lw=1.6 if ls == "-" else 2.0,
                 color=colors[band],
-                label="band %d: centre %.0f kPa, radius %.0f kPa, φ_mob %.1f°, σ1 %.0f° from vertical"
-                      % (band, kPa * centre, kPa * radius, phi, r["major_from_vertical"][k]))
+                label="band %d: centre %.0f kPa, radius %.0f kPa, φ_mob %.1f°, σ1 %.1f° from vertical"
+                      % (band, kPa * centre, kPa * radius, phi, r["major_from_vertical"][k] + 0.0))
         ax.plot([kPa * s11], [kPa * s12], "o", ms=6, mfc="white", mec=colors[band], mew=1.5, zorder=5)
         out[str(band)] = {"centre_pa": centre, "radius_pa": radius, "phi_mobilised_deg": phi,
                           "plane_parallel_to_band": {"sigma_n_pa": s11, "tau_pa": s12},
