@@ -88,7 +88,10 @@ std::string reference_key(const Scene& s) {
   k.output = d.output;
   k.run = d.run;
   k.analysis = d.analysis;
-  return preparation_version + to_toml(k);
+  // values only: to_toml's comments (units, docs) must not change the key
+  std::ostringstream values;
+  values << toml::parse(to_toml(k));
+  return preparation_version + values.str();
 }
 
 class Progress {
