@@ -179,6 +179,13 @@ def draw_bands(ax, run, snap, final, label=True, boundaries=True, color="k"):
 def save(fig, path):
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
+    try:  # flat-colour pictures: an adaptive 256-colour palette makes the PNG 2-4 times smaller
+        from PIL import Image
+        with Image.open(path) as im:
+            small = im.convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+        small.save(path, optimize=True)
+    except (ImportError, AttributeError, OSError):
+        pass
     print("figures: wrote", path)
 
 
@@ -509,7 +516,7 @@ def run_figures(run, out, prefix):
     if len(stages) < 2:
         raise RuntimeError("%s: fewer than two stage snapshots" % run.path)
     final = stages[-1]
-    nums = {"run": run.path, "alpha": run.alpha, "final_eps11": final.eps11,
+    nums = {"run": os.path.relpath(run.path), "alpha": run.alpha, "final_eps11": final.eps11,
             "band": {k: run.band_json.get(k) for k in ("angle_deg", "inclination_deg", "thickness_d50",
                                                        "band_width_m", "d50_m", "centre_m", "contrast")}}
     paths = []
@@ -570,6 +577,18 @@ def self_test(run_dirs):
                 ok = img.ndim == 3 and img.shape[0] > 100 and img.shape[1] > 100 and float(img.std()) > 0.01
             check(ok, "%s is a non-empty image" % os.path.basename(p))
         check(len(paths) == 1 + 6 * len(results), "fig6 + 6 figures per analysed run (%d PNGs)" % len(paths))
+    th = np.linspace(0, np.pi, 7)
+    s11, s12, s21, s22 = 3.0, 0.7, 0.4, 1.0
+    sn, tau = mohr(s11, s12, s21, s22, th)
+    for t, a, b_ in zip(th, sn, tau):
+        n = np.array([math.cos(t), math.sin(t)])
+        m = np.array([-n[1], n[0]])
+        S = np.array([[s11, s12], [s21, s22]])  # S[j, i]: plane normal j, force i
+        tr = n @ S
+        ok = abs(tr @ n - a) < 1e-12 and abs(tr @ m - b_) < 1e-12
+        if not ok:
+            break
+    check(ok, "Mohr traction formula against t_i = n_j sigma_ji")
     for d in run_dirs:
         run = Run(d)
         if not run.has("band.json"):
@@ -601,18 +620,6 @@ def self_test(run_dirs):
             ok &= np.allclose(r["s11b"] + r["s22b"], r["sxx"] + r["syy"], rtol=1e-9)
             check(ok, "%s: Mohr radius and centre in band axes = principal stresses (eps11 %.3f)"
                   % (run.name, s.eps11))
-        th = np.linspace(0, np.pi, 7)
-        s11, s12, s21, s22 = 3.0, 0.7, 0.4, 1.0
-        sn, tau = mohr(s11, s12, s21, s22, th)
-        for t, a, b_ in zip(th, sn, tau):
-            n = np.array([math.cos(t), math.sin(t)])
-            m = np.array([-n[1], n[0]])
-            S = np.array([[s11, s12], [s21, s22]])  # S[j, i]: plane normal j, force i
-            tr = n @ S
-            ok = abs(tr @ n - a) < 1e-12 and abs(tr @ m - b_) < 1e-12
-            if not ok:
-                break
-        check(ok, "Mohr traction formula against t_i = n_j sigma_ji")
         nums = results.get(run.path, {})
         inner, ccw, cw = rotation_classes(final)
         f8 = nums.get("fig8", {})
