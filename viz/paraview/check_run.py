@@ -5,8 +5,8 @@
 Opens RUN/particles.pvd and RUN/contacts.pvd with ParaView's own readers, steps through every time
 step of each series and checks that every array FIELDS.md lists is there with the right number of
 components and a finite range (point data of particles_NNNN.vtu, cell data of contacts_NNNN.vtu,
-field data of both); then renders one PNG per particle field at the final time step (discs as 2D
-circle glyphs of their true radius, coloured by the field; vectors and tensors by their magnitude)
+field data of both); then renders one PNG per particle field at the final time step (discs as
+circles of their true radius, coloured by the field; vectors and tensors by their magnitude)
 and one of the contacts coloured by normal_force, into OUTDIR. Prints one line per check and a
 summary; exits 1 when an array is missing, has the wrong shape, or a render fails, 2 on bad usage.
 
@@ -20,10 +20,15 @@ import sys
 import time
 
 from paraview import servermanager
-from paraview.simple import (ColorBy, CreateView, GetColorTransferFunction, GetScalarBar, Glyph, Hide,
+from paraview.simple import (ColorBy, CreateView, GetColorTransferFunction, GetScalarBar, Hide,
                              OpenDataFile, Render, ResetCamera, SaveScreenshot, Show, Text)
 
 T0 = time.time()
+# diverging colour maps with a fixed range +-value (the paper's classes: 10 deg, 3 %), so that a few
+# outliers do not wash the picture out; other arrays span their data range
+SYMMETRIC = {"rotation_deg": 20.0, "rotation": math.radians(20.0), "rotation_increment_deg": 10.0,
+             "rotation_increment": math.radians(10.0), "volumetric_strain_increment": 0.06,
+             "volumetric_strain": 0.06, "distance_from_band": 40.0, "angular_velocity": 1.0}
 FAILURES = []
 
 
@@ -112,18 +117,17 @@ def check_series(label, reader, wanted, field_wanted, kind):
     return times
 
 
-def glyph_discs(reader):
-    """The discs at their true radius: a unit sphere glyph scaled by `radius`, seen along z (its
-    outline is the disc; ParaView's 2D circle glyph has only 8 sides)."""
-    g = Glyph(Input=reader, GlyphType="Sphere")
-    g.GlyphType.Radius = 1.0
-    g.GlyphType.ThetaResolution = 32
-    g.GlyphType.PhiResolution = 8
-    g.OrientationArray = ["POINTS", "No orientation array"]
-    g.ScaleArray = ["POINTS", "radius"]
-    g.ScaleFactor = 1.0
-    g.GlyphMode = "All Points"
-    return g
+def show_discs(reader, view):
+    """The discs at their true radius: the Point Gaussian representation, a flat circle per point
+    of radius `radius` (m) (ten times faster than sphere glyphs in Mesa; the same pixels)."""
+    d = Show(reader, view)
+    d.SetRepresentationType("Point Gaussian")
+    d.ShaderPreset = "Plain circle"
+    d.ScaleByArray = 1
+    d.SetScaleArray = ["POINTS", "radius"]
+    d.UseScaleFunction = 0            # the array's value is the radius
+    d.GaussianRadius = 1.0
+    return d
 
 
 def fit_camera(view, source, t):
@@ -149,12 +153,6 @@ def colour_bar(display, lut, view, title):
     bar.LabelColor = [0, 0, 0]
     bar.Orientation = "Horizontal"
     bar.WindowLocation = "Lower Center"
-
-
-def flat(display):
-    """Colours as mapped, without shading."""
-    display.Ambient = 1.0
-    display.Diffuse = 0.0
 
 
 def main(argv):
@@ -195,11 +193,9 @@ def main(argv):
     except AttributeError:
         pass
     view.ViewTime = final
-    discs = glyph_discs(particles)
-    shown = Show(discs, view)
-    flat(shown)
+    shown = show_discs(particles, view)
     Render(view)  # the first render resets the camera: fit it afterwards
-    fit_camera(view, discs, final)
+    fit_camera(view, particles, final)
     title = Text()
     tshow = Show(title, view)
     tshow.Color = [0, 0, 0]
@@ -213,11 +209,10 @@ def main(argv):
         try:
             ColorBy(shown, ("POINTS", name, "Magnitude") if ncomp > 1 else ("POINTS", name))
             lut = GetColorTransferFunction(name)
-            if name.startswith("rotation"):
+            if name in SYMMETRIC:
                 lut.ApplyPreset("Cool to Warm", True)
-                rng = particles.PointData[name].GetRange(0)
-                m = max(abs(rng[0]), abs(rng[1])) or 1.0
-                lut.RescaleTransferFunction(-m, m)
+                lut.RescaleTransferFunction(-SYMMETRIC[name], SYMMETRIC[name])
+                lut.AutomaticRescaleRangeMode = "Never"
             else:
                 lut.ApplyPreset("Viridis (matplotlib)", True)
                 shown.RescaleTransferFunctionToDataRange(False, True)
@@ -235,7 +230,7 @@ def main(argv):
         except Exception as e:  # a field ParaView cannot colour by is a failure of the check
             check(False, "render %s: %s" % (name, e))
     if contacts is not None:
-        Hide(discs, view)
+        Hide(particles, view)
         cshow = Show(contacts, view)
         try:
             cshow.LineWidth = 1.5

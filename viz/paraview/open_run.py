@@ -9,13 +9,14 @@ In the ParaView GUI (View -> Python Shell):
     exec(open("viz/paraview/open_run.py").read()); open_run("runs/alpha5")
 
 The pipeline: particles.pvd (the reader, its time steps are the strain stages eps11 = 0 ... 5.5 %)
--> "discs" (a Sphere glyph of radius `radius` at every disc, drawn flat, so each disc shows at its
-true size in the x-y plane), coloured by `rotation_deg` (counter-clockwise positive, a diverging
+shown as Point Gaussian circles of radius `radius` (each disc at its true size in the x-y
+plane; --glyphs: sphere glyphs of that radius instead, a "discs" filter), coloured by `rotation_deg` (counter-clockwise positive, a diverging
 map symmetric about 0); "stage" (a text of eps11, eps_v and the stress ratio from the field
 data); contacts.pvd (hidden; line cells coloured by normal_force: the force chains). Recolour the
 discs by any array of the run's FIELDS.md with the colour-by menu; step through the stages with
 the time controls. Needs ParaView 5.10 or later.
 """
+import math
 import os
 import sys
 
@@ -24,7 +25,8 @@ from paraview.simple import (ColorBy, GetActiveViewOrCreate, GetAnimationScene, 
                              RenameSource, SaveScreenshot, SaveState, SetActiveSource, Show)
 
 
-def _discs(reader):
+def _glyphs(reader):
+    """Sphere glyphs of radius `radius`: geometry, for filters or export (slower to draw)."""
     g = Glyph(Input=reader, GlyphType="Sphere")
     g.GlyphType.Radius = 1.0          # unit sphere, scaled by `radius` (m): the disc's outline
     g.GlyphType.ThetaResolution = 32
@@ -36,9 +38,9 @@ def _discs(reader):
     return g
 
 
-def open_run(run, colour="rotation_deg", limit_deg=None, size=None):
+def open_run(run, colour="rotation_deg", limit_deg=20.0, size=None, glyphs=False):
     """Build the pipeline for the run folder `run` in the active render view (resized to `size`
-    pixels if given); returns the view."""
+    pixels if given); returns the view. glyphs: sphere glyphs instead of Point Gaussian."""
     run = os.path.abspath(run)
     pvd = os.path.join(run, "particles.pvd")
     if not os.path.exists(pvd):
@@ -70,19 +72,31 @@ def open_run(run, colour="rotation_deg", limit_deg=None, size=None):
         cshow.LineWidth = 1.5
         Hide(contacts, view)
 
-    discs = _discs(particles)
-    RenameSource("%s discs" % name, discs)
-    shown = Show(discs, view)
-    shown.Ambient = 1.0               # flat colours: the value, not the lighting
-    shown.Diffuse = 0.0
+    if glyphs:
+        discs = _glyphs(particles)
+        RenameSource("%s discs" % name, discs)
+        shown = Show(discs, view)
+        shown.Ambient = 1.0           # flat colours: the value, not the lighting
+        shown.Diffuse = 0.0
+    else:
+        discs = particles             # a flat circle of radius `radius` (m) per point
+        shown = Show(particles, view)
+        shown.SetRepresentationType("Point Gaussian")
+        shown.ShaderPreset = "Plain circle"
+        shown.ScaleByArray = 1
+        shown.SetScaleArray = ["POINTS", "radius"]
+        shown.UseScaleFunction = 0    # the array's value is the radius
+        shown.GaussianRadius = 1.0
     ColorBy(shown, ("POINTS", colour))
     lut = GetColorTransferFunction(colour)
     if colour.startswith("rotation"):
         lut.ApplyPreset("Cool to Warm", True)
-        if limit_deg is None:
+        if limit_deg:
+            lim = limit_deg if colour.endswith("_deg") else math.radians(limit_deg)
+        else:
             r = particles.PointData[colour].GetRange(0)
-            limit_deg = max(abs(r[0]), abs(r[1])) or 1.0
-        lut.RescaleTransferFunction(-limit_deg, limit_deg)
+            lim = max(abs(r[0]), abs(r[1])) or 1.0
+        lut.RescaleTransferFunction(-lim, lim)
         lut.AutomaticRescaleRangeMode = "Never"
     else:
         shown.RescaleTransferFunctionToDataRange(False, True)
@@ -125,7 +139,9 @@ def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run", nargs="?", help="run folder")
     ap.add_argument("--colour", default="rotation_deg", help="point array to colour the discs by")
-    ap.add_argument("--limit", type=float, help="colour range +-LIMIT for rotation arrays (default: data)")
+    ap.add_argument("--limit", type=float, default=20.0,
+                    help="colour range +-LIMIT for rotation arrays (default 20; 0: the data's)")
+    ap.add_argument("--glyphs", action="store_true", help="sphere glyphs (geometry) instead of Point Gaussian")
     ap.add_argument("--state", help="save a ParaView state file (open it with paraview --state=FILE)")
     ap.add_argument("--screenshot", help="save a PNG of the final stage")
     ap.add_argument("--size", type=int, nargs=2, default=[560, 1000], help="screenshot size in pixels")
@@ -133,7 +149,7 @@ def main(argv):
     if not a.run:
         print(__doc__)
         return 2
-    view = open_run(a.run, a.colour, a.limit, a.size if a.screenshot else None)
+    view = open_run(a.run, a.colour, a.limit, a.size if a.screenshot else None, a.glyphs)
     if a.screenshot:
         SaveScreenshot(a.screenshot, view, ImageResolution=a.size)
         print("open_run: wrote", a.screenshot)
