@@ -350,25 +350,55 @@ TEST(IntegrateConservation, EnergyOfFrictionlessCollisionsStaysBounded) {
 // critical time step
 
 TEST(IntegrateCriticalStep, MatchesTheDocumentedFormula) {
-  ContactParams c;  // Table 1
-  const double r = 4e-3, m = disc_mass(r, 2600.0), inertia = 0.5 * m * r * r;
-  for (const int z : {1, 2, 4, 6}) {
-    for (const bool rolling : {false, true}) {
-      const double t_trans = 2.0 * std::sqrt(m / (2.0 * z * c.kn));
-      const double t_rot = 2.0 * std::sqrt(inertia / (2.0 * z * ((rolling ? c.kr : 0.0) + c.ks * r * r)));
-      EXPECT_NEAR(critical_time_step(c, m, inertia, r, rolling, z), std::min(t_trans, t_rot),
-                  4 * eps * std::min(t_trans, t_rot))
-          << "Z " << z << " rolling " << rolling;
+  // Per block, h_max is the positive root of l_k h^2 + 2 l_c h = 4 (the leapfrog with its dashpot
+  // half a step late): (sqrt(l_c^2 + 4 l_k) - l_c)/l_k, with l_k = 2 Z k/m, l_c = 2 Z c/m and the
+  // dashpots c = 2 zeta sqrt((m/2) k) (translation: k_n, c_n; rotation: k_r + k_s r^2,
+  // eta_r + c_s r^2 over I).
+  auto root = [](double l_k, double l_c) { return (std::sqrt(l_c * l_c + 4.0 * l_k) - l_c) / l_k; };
+  for (const bool damped : {false, true}) {
+    ContactParams c;  // Table 1
+    if (!damped) no_damping(c);
+    const double r = 4e-3, m = disc_mass(r, 2600.0), inertia = 0.5 * m * r * r;
+    const double cn = 2.0 * c.damping_ratio * std::sqrt(0.5 * m * c.kn);
+    const double cs = 2.0 * c.damping_ratio * std::sqrt(0.5 * m * c.ks);
+    for (const int z : {1, 2, 4, 6}) {
+      for (const bool rolling : {false, true}) {
+        const double t_trans = root(2.0 * z * c.kn / m, 2.0 * z * cn / m);
+        const double t_rot = root(2.0 * z * ((rolling ? c.kr : 0.0) + c.ks * r * r) / inertia,
+                                  2.0 * z * ((rolling ? c.eta_r : 0.0) + cs * r * r) / inertia);
+        EXPECT_NEAR(critical_time_step(c, m, inertia, r, rolling, z), std::min(t_trans, t_rot),
+                    64 * eps * std::min(t_trans, t_rot))
+            << "Z " << z << " rolling " << rolling << " damped " << damped;
+        if (!damped) {  // without dashpots: 2 min( sqrt(m/(2 Z k_n)), sqrt(I/(2 Z (k_r + k_s r^2))) )
+          const double plain = 2.0 * std::min(std::sqrt(m / (2.0 * z * c.kn)),
+                                              std::sqrt(inertia / (2.0 * z * ((rolling ? c.kr : 0.0) + c.ks * r * r))));
+          EXPECT_NEAR(critical_time_step(c, m, inertia, r, rolling, z), plain, 4 * eps * plain);
+        }
+      }
     }
   }
-  // Table 1 numbers for the 4 mm disc, Z = 4: translation 2 sqrt(m/(8 k_n)) = 2.5563e-5 s,
-  // rotation with rolling 2 sqrt(I/(8 (700 + 160))) = 2.4655e-5 s: the rotation sets the step
-  EXPECT_NEAR(critical_time_step(c, m, inertia, r, true, 4), 2.4655e-5, 0.0001e-5);
-  EXPECT_NEAR(critical_time_step(c, m, inertia, r, false, 4), 2.5563e-5, 0.0001e-5);
+  // Table 1 numbers for the 4 mm disc, Z = 4. Without dashpots: translation 2 sqrt(m/(8 k_n)) =
+  // 2.5563e-5 s, rotation with rolling 2 sqrt(I/(8 (700 + 160))) = 2.4655e-5 s. With them (zeta =
+  // 0.05, eta_r = 1e-2 N m s/rad): translation 2.3134e-5 s, rotation with rolling 1.4802e-5 s (the
+  // rolling dashpot: a damping ratio of 0.26 for a pair of 4 mm discs), 1.48 x the paper's 1e-5 s.
+  ContactParams c;
+  const double r = 4e-3, m = disc_mass(r, 2600.0), inertia = 0.5 * m * r * r;
+  EXPECT_NEAR(critical_time_step(c, m, inertia, r, true, 4), 1.4802e-5, 0.0001e-5);
+  EXPECT_NEAR(critical_time_step(c, m, inertia, r, false, 4), 2.3134e-5, 0.0001e-5);
+  ContactParams plain = c;
+  no_damping(plain);
+  EXPECT_NEAR(critical_time_step(plain, m, inertia, r, true, 4), 2.4655e-5, 0.0001e-5);
+  EXPECT_NEAR(critical_time_step(plain, m, inertia, r, false, 4), 2.5563e-5, 0.0001e-5);
   // no shear and no rolling stiffness: translation only
-  ContactParams no_rot = c;
+  ContactParams no_rot = plain;
   no_rot.ks = 0.0;
-  EXPECT_EQ(critical_time_step(no_rot, m, inertia, r, false, 4), 2.0 * std::sqrt(m / (8.0 * c.kn)));
+  EXPECT_NEAR(critical_time_step(no_rot, m, inertia, r, false, 4), 2.0 * std::sqrt(m / (8.0 * c.kn)),
+              4 * eps * 2.0 * std::sqrt(m / (8.0 * c.kn)));
+  // a prescribed translation (infinite mass) leaves the rotation, with the shear dashpot of a disc
+  // of that inertia, finite
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(critical_time_step(c, inf, inertia, r, true, 4), critical_time_step(c, m, inertia, r, true, 4));
+  EXPECT_EQ(critical_time_step(c, inf, inf, r, true, 4), inf);
 }
 
 TEST(IntegrateCriticalStep, SetOfDiscsTakesTheWorstDisc) {

@@ -46,13 +46,36 @@ void leapfrog(Particles& p, double dt, double local_damping) {
   else leapfrog_impl<false>(p, dt, 0.0);
 }
 
+namespace {
+// Largest stable step of x'' + l_c x' + l_k x = 0 under the leapfrog, whose dashpot sees the
+// velocity of the previous half step: h^2 l_k + 2 h l_c < 4, i.e. h < 2/(sqrt(l_k + l_c^2/4) +
+// l_c/2) (= 2 (sqrt(1 + zeta^2) - zeta)/w for l_k = w^2, l_c = 2 zeta w). l_k, l_c in 1/s^2, 1/s.
+double damped_step_limit(double l_k, double l_c) {
+  if (!(l_k > 0.0) && !(l_c > 0.0)) return std::numeric_limits<double>::infinity();
+  if (!(l_c > 0.0)) return 2.0 / std::sqrt(l_k);
+  return 2.0 / (std::sqrt(l_k + 0.25 * l_c * l_c) + 0.5 * l_c);
+}
+}  // namespace
+
 double critical_time_step(const ContactParams& c, double m_min, double inertia_min, double r_min,
                           bool rolling, int coordination) {
   const double z2 = 2.0 * std::max(coordination, 1);
-  const double t_trans = 2.0 * std::sqrt(m_min / (z2 * c.kn));
-  const double k_rot = (rolling ? c.kr : 0.0) + c.ks * r_min * r_min;
-  const double t_rot = k_rot > 0 ? 2.0 * std::sqrt(inertia_min / (z2 * k_rot))
-                                 : std::numeric_limits<double>::infinity();
+  const double inf = std::numeric_limits<double>::infinity();
+  // dashpots c = 2 zeta sqrt(m_eff k) with the partner an equal disc, m_eff = m/2: the largest
+  // damping per unit mass a contact can add to a disc's row (c/m_i + c/sqrt(m_i m_j) is largest at
+  // m_j = m_i; a wall, m_eff = m and no partner, adds less). A disc whose translation is
+  // prescribed (m infinite) takes the mass of a disc of its inertia, 2 I/r^2, for its shear dashpot.
+  const double r2 = r_min * r_min;
+  const double m_eff = 0.5 * (std::isfinite(m_min) ? m_min : 2.0 * inertia_min / r2);
+  const double cn = 2.0 * c.damping_ratio * std::sqrt(m_eff * c.kn);
+  const double cs = 2.0 * c.damping_ratio * std::sqrt(m_eff * c.ks);
+  const double t_trans =
+      std::isfinite(m_min) ? damped_step_limit(z2 * c.kn / m_min, z2 * cn / m_min) : inf;
+  const double k_rot = (rolling ? c.kr : 0.0) + c.ks * r2;
+  const double c_rot = (rolling ? c.eta_r : 0.0) + cs * r2;
+  const double t_rot = std::isfinite(inertia_min)
+                           ? damped_step_limit(z2 * k_rot / inertia_min, z2 * c_rot / inertia_min)
+                           : inf;
   return std::min(t_trans, t_rot);
 }
 

@@ -11,11 +11,16 @@ namespace mdem {
 /// non-viscous damping F_k -= gamma |F_k| sign(v_k), meant for specimen preparation only.
 void leapfrog(Particles& p, double dt, double local_damping);
 
-/// Critical time step (s) of the explicit scheme: 2/omega_max with omega_max bounded by
-/// Gershgorin's theorem for a disc with `coordination` contacts, each adding k_n to the
-/// translational and (k_r + k_s r^2) to the rotational stiffness:
-///   dt_crit = 2 min( sqrt(m_min / (2 Z k_n)), sqrt(I_min / (2 Z (k_r + k_s r_min^2))) ).
-/// The rolling spring counts only when rolling is on.
+/// Critical time step (s) of the explicit scheme, dashpots included. Each block (translation:
+/// mass m, stiffness k_n, dashpot c_n; rotation: inertia I, stiffness k_r + k_s r^2, dashpot
+/// eta_r + c_s r^2) of a disc with `coordination` (Z) contacts is bounded by Gershgorin's theorem,
+/// l_k = 2 Z k/m and l_c = 2 Z c/m (c = 2 zeta sqrt(m_eff k), m_eff = m/2), and the leapfrog, whose
+/// dashpots see the velocity of the previous half step, is stable while dt^2 l_k + 2 dt l_c < 4:
+///   dt_crit = min over the blocks of 2 / (sqrt(l_k + l_c^2/4) + l_c/2).
+/// Without dashpots this is 2 min( sqrt(m/(2 Z k_n)), sqrt(I/(2 Z (k_r + k_s r^2))) ). The rolling
+/// spring and dashpot count only when rolling is on. (The rolling dashpot matters: with Table 1's
+/// eta_r = 1e-2 N m s/rad a pair of 4 mm discs has a rolling damping ratio of 0.26, and the bound
+/// without it let a pair's rolling oscillation diverge at 0.9 of it.)
 double critical_time_step(const ContactParams& c, double m_min, double inertia_min, double r_min,
                           bool rolling, int coordination = 4);
 
