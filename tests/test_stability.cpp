@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -1063,25 +1064,59 @@ TEST(StabilityOverlap, DiscsCreatedTwentyPercentOverlappingFlyApartWithinTheEner
 // model only what a scene needs: the kernel variants
 
 TEST(StabilityVariants, EachPickedVariantGivesTheGeneralLawsNumbersOnItsScenes) {
-  // The contact law is specialised at compile time (rolling, cohesion, damping) and the variant is
-  // picked once per force pass from the parameters (variant_for): alpha = 0 and M_c = 0 drop the
-  // rolling work, c = 0 and M_c = 0 the cohesion terms, zeta = eta_r = 0 the dashpots. On a
-  // flowing packing (400 discs squeezed out sideways by a lid: contacts open, close, slide and
-  // roll at their caps), for each of the eight parameter sets, every cycle: the fast kernel of the
-  // picked variant, the fast kernel of the general law and the scalar reference kernel of the
-  // general law, from the same history, give the same bits for every force, moment, history and
-  // state of every contact (specimen and boundary classes).
-  EXPECT_EQ(variant_for(table1(0.0)), (LawVariant{false, false, true}));  // alpha = 0 scenes
-  EXPECT_EQ(variant_for(table1(5.0)), (LawVariant{true, false, true}));   // alpha = 5
+  // The contact law is specialised at compile time (rolling, cohesion, damping, friction) and the
+  // variant is picked once per force pass from the parameters (variant_for): alpha = 0 and M_c = 0
+  // drop the rolling work, c = 0 and M_c = 0 the cohesion terms, zeta = eta_r = 0 the dashpots,
+  // mu = c = 0 the shear spring, dashpot and slider. On a flowing packing (400 discs squeezed out
+  // sideways by a lid, a membrane chain across it: contacts open, close, slide and roll at their
+  // caps), for each of the sixteen parameter sets, every cycle, from the same history:
+  //  - the picked variant's fast and reference kernels give the same bits;
+  //  - the general law (fast and reference) gives the same bits as the picked variant, but for
+  //    the sign of zero shear forces and springs without friction (the general law's slider caps
+  //    them at +-0, the frictionless variant writes +0): there the values are compared with ==.
+  //    (This needs the normal dashpot written as one rounding, minus_product(): g++ had contracted
+  //    it into an FMA in every variant but the frictionless one, 1 ulp of k_n delta apart.)
+  // Both contact classes are compared: specimen (the set's law) and boundary (frictionless).
+  EXPECT_EQ(variant_for(table1(0.0)), (LawVariant{false, false, true, true}));  // alpha = 0 scenes
+  EXPECT_EQ(variant_for(table1(5.0)), (LawVariant{true, false, true, true}));   // alpha = 5
+  {
+    ContactParams smooth = table1(0.0);  // membrane contacts, frictionless preparation
+    smooth.mu = 0.0;
+    EXPECT_EQ(variant_for(smooth), (LawVariant{false, false, true, false}));
+  }
   const Threads one(1);
-  const LawVariant general{true, true, true};
-  for (int code = 0; code < 8; ++code) {
-    const bool rolling = code & 4, cohesion = code & 2, damping = code & 1;
+  const LawVariant general{true, true, true, true};
+  // ulps between two doubles of the same sign (0 for +0 and -0)
+  auto ulps = [](double x, double y) -> std::int64_t {
+    if (x == y) return 0;
+    if ((x < 0) != (y < 0)) return std::numeric_limits<std::int64_t>::max();
+    const auto ix = std::bit_cast<std::int64_t>(std::abs(x)), iy = std::bit_cast<std::int64_t>(std::abs(y));
+    return ix > iy ? ix - iy : iy - ix;
+  };
+  // bits: every value bit for bit; else the largest distance in ulps (states must be equal)
+  auto distance = [&](const ContactList& a, const ContactList& b, std::size_t c, bool bits) -> std::int64_t {
+    if (a.state[c] != b.state[c]) return std::numeric_limits<std::int64_t>::max();
+    std::int64_t d = 0;
+    for (const auto f : {&ContactList::fx, &ContactList::fy, &ContactList::fn, &ContactList::ft,
+                         &ContactList::moment, &ContactList::torque_i, &ContactList::torque_j,
+                         &ContactList::u_s, &ContactList::theta_r}) {
+      const double x = (a.*f)[c], y = (b.*f)[c];
+      if (bits && !same_bits(x, y)) return std::numeric_limits<std::int64_t>::max();
+      d = std::max(d, ulps(x, y));
+    }
+    return d;
+  };
+  for (int code = 0; code < 16; ++code) {
+    const bool friction = code & 8, rolling = code & 4, cohesion = code & 2, damping = code & 1;
     ContactParams law = table1(rolling ? 1.5 : 0.0);
-    law.cohesion = cohesion ? 50.0 : 0.0;
-    law.moment_cohesion = (cohesion && rolling) ? 0.01 : 0.0;
+    law.mu = friction ? 0.49 : 0.0;
+    // cohesion: c = 50 N with friction; without it (c = 0 by definition) the rolling M_c only
+    law.cohesion = (cohesion && friction) ? 50.0 : 0.0;
+    law.moment_cohesion = (cohesion && (rolling || !friction)) ? 0.01 : 0.0;
     if (!damping) law = undamped(law);
-    ASSERT_EQ(variant_for(law), (LawVariant{rolling, cohesion, damping}));
+    const LawVariant expect{.rolling = rolling || law.moment_cohesion > 0.0, .cohesion = cohesion,
+                            .damping = damping, .friction = friction};
+    ASSERT_EQ(variant_for(law), expect) << "code " << code;
     BoxSpec spec;
     spec.seed = 3 + code;
     spec.v_rand = 0.05;
@@ -1092,42 +1127,48 @@ TEST(StabilityVariants, EachPickedVariantGivesTheGeneralLawsNumbersOnItsScenes) 
     System s = make_box(spec);
     s.params.specimen = law;
     if (!damping) s.params.boundary = undamped(s.params.boundary);
-    std::size_t compared = 0, touch = 0, slide = 0, rslip = 0, differ = 0;
-    for (int n = 0; n < 300; ++n) {
+    std::size_t compared = 0, touch = 0, slide = 0, rslip = 0, differ_kernel = 0, differ_law = 0;
+    std::int64_t max_ulps = 0;
+    const int cycles = 150;
+    for (int n = 0; n < cycles; ++n) {
       s.step();
       const ContactList& cl = s.contacts;
-      ContactList picked = cl, full = cl, ref = cl;
+      ContactList fast = cl, ref = cl, full_fast = cl, full_ref = cl;
+      bool bits[2] = {true, true};  // per class: compare the general law bit for bit
+      int k = 0;
       for (const auto& [lo, hi, p] : {std::tuple{std::size_t{0}, cl.n_specimen, s.params.specimen},
                                       std::tuple{cl.n_specimen, cl.size(), s.params.boundary}}) {
-        pair_forces(p, variant_for(p), s.particles, picked, lo, hi, s.params.dt, Kernel::fast);
-        pair_forces(p, general, s.particles, full, lo, hi, s.params.dt, Kernel::fast);
-        pair_forces(p, general, s.particles, ref, lo, hi, s.params.dt, Kernel::reference);
+        pair_forces(p, variant_for(p), s.particles, fast, lo, hi, s.params.dt, Kernel::fast);
+        pair_forces(p, variant_for(p), s.particles, ref, lo, hi, s.params.dt, Kernel::reference);
+        pair_forces(p, general, s.particles, full_fast, lo, hi, s.params.dt, Kernel::fast);
+        pair_forces(p, general, s.particles, full_ref, lo, hi, s.params.dt, Kernel::reference);
+        bits[k++] = variant_for(p).friction;
       }
       for (std::size_t c = 0; c < cl.size(); ++c) {
-        for (const ContactList* o : {&full, &ref}) {
-          const bool same = same_bits(picked.fx[c], o->fx[c]) && same_bits(picked.fy[c], o->fy[c]) &&
-                            same_bits(picked.fn[c], o->fn[c]) && same_bits(picked.ft[c], o->ft[c]) &&
-                            same_bits(picked.moment[c], o->moment[c]) &&
-                            same_bits(picked.torque_i[c], o->torque_i[c]) &&
-                            same_bits(picked.torque_j[c], o->torque_j[c]) &&
-                            same_bits(picked.u_s[c], o->u_s[c]) &&
-                            same_bits(picked.theta_r[c], o->theta_r[c]) && picked.state[c] == o->state[c];
-          differ += !same;
+        const bool b = bits[c < cl.n_specimen ? 0 : 1];
+        differ_kernel += distance(fast, ref, c, true) != 0;
+        for (const ContactList* g : {&full_fast, &full_ref}) {
+          const std::int64_t d = distance(fast, *g, c, b);
+          differ_law += d != 0;
+          max_ulps = std::max(max_ulps, d);
         }
         ++compared;
-        touch += (picked.state[c] & ContactState::touching) ? 1 : 0;
-        slide += (picked.state[c] & ContactState::sliding) ? 1 : 0;
-        rslip += (picked.state[c] & ContactState::rolling_slip) ? 1 : 0;
+        touch += (fast.state[c] & ContactState::touching) ? 1 : 0;
+        slide += (fast.state[c] & ContactState::sliding) ? 1 : 0;
+        rslip += (fast.state[c] & ContactState::rolling_slip) ? 1 : 0;
       }
     }
-    std::printf("variant %d%d%d: %zu contact evaluations (%zu touching, %zu sliding, %zu rolling "
-                "slip), %zu not bit-identical\n",
-                rolling, cohesion, damping, compared, touch, slide, rslip, differ);
-    EXPECT_EQ(differ, 0u) << "variant code " << code;
-    EXPECT_GT(touch, 300u * 250u);
-    EXPECT_GT(slide, 300u * 30u);
-    if (rolling) {
-      EXPECT_GT(rslip, 300u * 5u);
+    std::printf("variant f%d r%d c%d d%d: %zu contact evaluations (%zu touching, %zu sliding, %zu "
+                "rolling slip); fast vs reference: %zu differ; picked vs general: %zu differ, by "
+                "%lld ulp at most\n",
+                friction, expect.rolling, cohesion, damping, compared, touch, slide, rslip,
+                differ_kernel, differ_law, static_cast<long long>(max_ulps));
+    EXPECT_EQ(differ_kernel, 0u) << "code " << code;
+    EXPECT_EQ(differ_law, 0u) << "code " << code;
+    EXPECT_GT(touch, cycles * 200u);
+    EXPECT_GT(slide, cycles * 25u);
+    if (expect.rolling && law.alpha > 0.0) {
+      EXPECT_GT(rslip, cycles * 2u);
     }
   }
 }

@@ -104,21 +104,29 @@ void fast_pass_simd(const ContactParams& p, const Particles& s, ContactList& cl,
       const double crit = two_zeta * std::sqrt(m_eff);
       const double cn = crit * sqrt_kn;
       cs = crit * sqrt_ks;
-      fn -= cn * vn;
+      fn = minus_product(fn, cn, vn);
     }
     fn = fn > 0.0 ? fn : 0.0;
 
-    // shear (stick/slip)
-    double us = us_[c] + vt * dt;
-    double shear_limit = mu * en;
-    if constexpr (V.cohesion) shear_limit += coh;
-    const double ft_spring = -ks * us;
-    const bool sliding = std::abs(ft_spring) >= shear_limit;
-    const double us_slip = std::copysign(shear_limit / ks, us);
-    double ft_stick = ft_spring;
-    if constexpr (V.damping) ft_stick -= cs * vt;
-    us = sliding ? us_slip : us;
-    double ft = sliding ? -ks * us_slip : ft_stick;
+    // shear (stick/slip); without friction (mu = c = 0) the contact always slides and carries no
+    // shear force
+    double us = 0.0, ft = 0.0;
+    bool sliding = true;
+    if constexpr (V.friction) {
+      us = us_[c] + vt * dt;
+      double shear_limit = mu * en;
+      if constexpr (V.cohesion) shear_limit += coh;
+      const double ft_spring = -ks * us;
+      sliding = std::abs(ft_spring) >= shear_limit;
+      const double us_slip = std::copysign(shear_limit / ks, us);
+      double ft_stick = ft_spring;
+      if constexpr (V.damping) ft_stick -= cs * vt;
+      us = sliding ? us_slip : us;
+      ft = sliding ? -ks * us_slip : ft_stick;
+    } else {
+      (void)vt;
+      (void)cs;
+    }
 
     // rolling
     double tr = 0.0, mom = 0.0;

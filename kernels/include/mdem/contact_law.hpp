@@ -44,14 +44,30 @@ struct LawVariant {
   bool rolling = true;   // rolling spring/dashpot/slider (alpha > 0 or M_c > 0)
   bool cohesion = true;  // c and M_c terms
   bool damping = true;   // normal, shear and rolling dashpots
+  bool friction = true;  // shear spring/dashpot/slider (mu > 0 or c > 0)
   friend constexpr bool operator==(const LawVariant&, const LawVariant&) = default;
 };
 
-/// The cheapest variant that reproduces the full law exactly for these parameters.
+/// The cheapest variant that reproduces the full law for these parameters: the same bits, except
+/// that without friction (mu = c = 0) the shear force and spring are +0 where the full law gives a
+/// signed zero (its slider caps them at +-0).
 constexpr LawVariant variant_for(const ContactParams& p) {
   return LawVariant{.rolling = p.alpha > 0.0 || p.moment_cohesion > 0.0,
                     .cohesion = p.cohesion != 0.0 || p.moment_cohesion != 0.0,
-                    .damping = p.damping_ratio > 0.0 || p.eta_r > 0.0};
+                    .damping = p.damping_ratio > 0.0 || p.eta_r > 0.0,
+                    .friction = p.mu != 0.0 || p.cohesion != 0.0};
+}
+
+/// a - b c, rounded once where the target has FMA, twice elsewhere. g++ contracts a*b+c into an FMA
+/// where it sees fit (-ffp-contract=fast is its default for C++, -std=c++20 included), and did so
+/// for the normal dashpot in every variant but one: written out, every variant and both kernels
+/// round it alike.
+inline double minus_product(double a, double b, double c) {
+#if defined(__FMA__)
+  return std::fma(-b, c, a);
+#else
+  return a - b * c;
+#endif
 }
 
 /// Per-contact history: the incremental shear and rolling springs. Zero for a new contact.
@@ -106,23 +122,30 @@ inline ContactResult contact_law(const ContactParams& p, const ContactGeometry& 
     const double crit = 2.0 * p.damping_ratio * std::sqrt(g.m_eff);
     cn = crit * std::sqrt(p.kn);
     cs = crit * std::sqrt(p.ks);
-    fn -= cn * vn;
+    fn = minus_product(fn, cn, vn);
   }
   r.fn = fn > 0.0 ? fn : 0.0;
 
   // shear (stick/slip)
-  h.u_s += vt * dt;
-  double shear_limit = p.mu * r.en;
-  if constexpr (V.cohesion) shear_limit += p.cohesion;
-  double ft = -p.ks * h.u_s;
-  r.sliding = std::abs(ft) >= shear_limit;
-  if (r.sliding) {
-    h.u_s = std::copysign(shear_limit / p.ks, h.u_s);
-    ft = -p.ks * h.u_s;
-  } else if constexpr (V.damping) {
-    ft -= cs * vt;
+  if constexpr (V.friction) {
+    h.u_s += vt * dt;
+    double shear_limit = p.mu * r.en;
+    if constexpr (V.cohesion) shear_limit += p.cohesion;
+    double ft = -p.ks * h.u_s;
+    r.sliding = std::abs(ft) >= shear_limit;
+    if (r.sliding) {
+      h.u_s = std::copysign(shear_limit / p.ks, h.u_s);
+      ft = -p.ks * h.u_s;
+    } else if constexpr (V.damping) {
+      ft -= cs * vt;
+    }
+    r.ft = ft;
+  } else {
+    // mu = c = 0: the slider's limit is 0, so the contact always slides and carries no shear force
+    (void)cs;
+    h.u_s = 0.0;
+    r.sliding = true;
   }
-  r.ft = ft;
 
   // rolling
   if constexpr (V.rolling) {
@@ -234,19 +257,35 @@ inline ContactGeometry disc_wall_geometry(const Wall& w, double x, double y, dou
   return g;
 }
 
+namespace detail {
+template <int Code, class F>
+decltype(auto) call_variant(F&& f) {
+  return f.template operator()<LawVariant{.rolling = (Code & 4) != 0, .cohesion = (Code & 2) != 0,
+                                          .damping = (Code & 1) != 0, .friction = (Code & 8) != 0}>();
+}
+}  // namespace detail
+
 /// Calls f.template operator()<V>() with the compile-time variant equal to v.
 template <class F>
 decltype(auto) dispatch_variant(LawVariant v, F&& f) {
-  const int code = (v.rolling ? 4 : 0) | (v.cohesion ? 2 : 0) | (v.damping ? 1 : 0);
+  const int code = (v.friction ? 8 : 0) | (v.rolling ? 4 : 0) | (v.cohesion ? 2 : 0) | (v.damping ? 1 : 0);
   switch (code) {
-    case 0: return f.template operator()<LawVariant{false, false, false}>();
-    case 1: return f.template operator()<LawVariant{false, false, true}>();
-    case 2: return f.template operator()<LawVariant{false, true, false}>();
-    case 3: return f.template operator()<LawVariant{false, true, true}>();
-    case 4: return f.template operator()<LawVariant{true, false, false}>();
-    case 5: return f.template operator()<LawVariant{true, false, true}>();
-    case 6: return f.template operator()<LawVariant{true, true, false}>();
-    default: return f.template operator()<LawVariant{true, true, true}>();
+    case 0: return detail::call_variant<0>(f);
+    case 1: return detail::call_variant<1>(f);
+    case 2: return detail::call_variant<2>(f);
+    case 3: return detail::call_variant<3>(f);
+    case 4: return detail::call_variant<4>(f);
+    case 5: return detail::call_variant<5>(f);
+    case 6: return detail::call_variant<6>(f);
+    case 7: return detail::call_variant<7>(f);
+    case 8: return detail::call_variant<8>(f);
+    case 9: return detail::call_variant<9>(f);
+    case 10: return detail::call_variant<10>(f);
+    case 11: return detail::call_variant<11>(f);
+    case 12: return detail::call_variant<12>(f);
+    case 13: return detail::call_variant<13>(f);
+    case 14: return detail::call_variant<14>(f);
+    default: return detail::call_variant<15>(f);
   }
 }
 
