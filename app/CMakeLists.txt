@@ -7,7 +7,7 @@ target_include_directories(mdem_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mdem_scene PUBLIC mdem_flags tomlplusplus::tomlplusplus)
 
 # The run driver (biaxial test phases, run folder, state files) as a library the tests can link.
-add_library(mdem_app biaxial_run.cpp output.cpp particle_file.cpp state_io.cpp)
+add_library(mdem_app biaxial_run.cpp checkpoint.cpp output.cpp particle_file.cpp state_io.cpp)
 target_include_directories(mdem_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mdem_app PUBLIC mdem_kernels mdem_scene)
 if(TARGET mdem_viz)

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -14,6 +15,7 @@
 #include <tuple>
 #include <toml++/toml.h>
 
+#include "checkpoint.hpp"
 #include "mdem/biaxial.hpp"
 #include "mdem/integrate.hpp"
 #include "output.hpp"
@@ -81,7 +83,7 @@ std::string reference_key(const Scene& s) {
   k.loading.axial_strain = d.loading.axial_strain;
   k.loading.mode = d.loading.mode;
   k.tracers = d.tracers;
-  k.output = d.output;
+  k.output = d.output;  // output.checkpoint_every too: checkpoints do not change a trajectory
   k.run = d.run;
   return preparation_version + to_toml(k);
 }
@@ -126,6 +128,26 @@ std::string fmt(const char* f, auto... v) {
   return buf;
 }
 
+/// A signal while preparing: nothing to checkpoint yet (the reference assembly is cached once
+/// it is ready), so stop at once.
+void stop_if_interrupted(const std::string& phase) {
+  if (const int sig = interrupt_signal())
+    throw Interrupted(sig, fmt("interrupted by %s while preparing the reference assembly (%s): no "
+                               "checkpoint yet; run it again (with --force)",
+                               sig == SIGINT ? "SIGINT" : "SIGTERM", phase.c_str()));
+}
+
+/// The force pass; a failure there (the cell list refuses non-finite positions) is reported with
+/// the disc and the quantity that is not finite.
+void compute_forces_checked(System& sys, const std::string& phase, const std::string& where) {
+  try {
+    sys.compute_forces();
+  } catch (const std::runtime_error&) {
+    check_finite(sys, phase, where);
+    throw;
+  }
+}
+
 /// Runs until the equilibrium criterion holds `stable_checks` times in a row, or max_cycles.
 /// The platens (and, without membranes, the side walls) are under stress control. Returns whether
 /// it converged.
@@ -140,9 +162,11 @@ bool settle(System& sys, const Scene& sc, bool membranes,
   // reaches p0.
   double target = p0;
   for (std::int64_t c = 1; c <= max_cycles; ++c) {
-    sys.compute_forces();
+    compute_forces_checked(sys, phase, "");
+    stop_if_interrupted(phase);
     servo_walls(sys, !membranes, target, sc.preparation.servo_gain, sc.preparation.max_wall_speed);
     if (c % sc.preparation.check_every == 0) {
+      check_finite(sys, phase);
       const BiaxialMeasures m = measure_biaxial(sys);
       if (membranes) {
         // the membrane shrinks with the specimen without storing stress
@@ -278,7 +302,9 @@ void prepare_reference(System& sys, const Scene& sc, const ParticleFile* file, P
   for (std::int64_t c = 1; c <= g; ++c) {
     set_scale(s0 + (1.0 - s0) * static_cast<double>(c) / static_cast<double>(g));
     sys.step();
+    stop_if_interrupted("generate");
     if (c % 1000 == 0) {
+      check_finite(sys, "generate");
       const double secs = std::chrono::duration<double>(Clock::now() - tg).count();
       progress.remaining(static_cast<double>(g - c));
       progress.show("generate", static_cast<double>(c) / static_cast<double>(g), "radius growth",
@@ -325,68 +351,20 @@ void prepare_reference(System& sys, const Scene& sc, const ParticleFile* file, P
           std::chrono::duration<double>(Clock::now() - t0).count()));
 }
 
-}  // namespace
-
-int run_scene(const Scene& sc, const RunOptions& opt) {
+/// A fresh run up to the start of compression: the reference assembly (from the cache, or
+/// prepared and cached), reference.state, the compression law and platen speed, the tracers.
+template <class Fresh>
+LoopState start_compression(System& sys, const Scene& sc, const RunOptions& opt, const ParticleFile* file,
+                            const std::string& file_hash, const OutputFolder& out, Progress& progress,
+                            Log& log, Fresh fresh_system) {
   const std::string& bounds = sc.specimen.boundaries;
-  if (bounds != "biaxial" && sc.specimen.file.empty())
-    throw InputError("specimen.boundaries = \"" + bounds + "\" needs a specimen.file (the generator "
-                     "builds the biaxial test only)");
-  if (sc.run.threads > 0) omp_set_num_threads(static_cast<int>(sc.run.threads));
-
-  // everything that can be checked before writing anything
-  std::unique_ptr<ParticleFile> file;
-  std::string file_hash;
-  if (!sc.specimen.file.empty()) {
-    file = std::make_unique<ParticleFile>(read_particle_file(sc.specimen.file));
-    std::ifstream in(sc.specimen.file, std::ios::binary);
-    std::stringstream bytes;
-    bytes << in.rdbuf();
-    file_hash = hash_hex(bytes.str());
-  }
-  {
-    System probe;
-    const std::vector<double>& radii = file ? file->r : sc.specimen.radii;
-    for (double r : radii) probe.particles.add(0, 0, r, sc.specimen.density);
-    if (bounds == "biaxial") probe.particles.add(0, 0, sc.membrane.radius, sc.membrane.density);
-    const ContactParams law = specimen_law(sc);
-    const double dt_crit = critical_time_step(law, probe.particles, variant_for(law).rolling,
-                                              static_cast<int>(sc.time.critical_coordination));
-    std::cout << fmt("time step %.3g s, critical time step %.3g s (ratio %.2f)", sc.time.dt, dt_crit,
-                     sc.time.dt / dt_crit)
-              << '\n';
-    if (sc.time.dt > dt_crit && !sc.time.allow_unstable)
-      throw InputError(fmt("time.dt = %.4g s exceeds the critical time step %.4g s; lower it or set "
-                           "time.allow_unstable = true",
-                           sc.time.dt, dt_crit));
-  }
-  OutputFolder out(opt.out, opt.force);
-
-  Log log;
-  log.file.open(out.path("log.txt"));
-  Progress progress(opt.progress);
-  out.write_text("scene.toml", opt.scene_text);
-
-  auto fresh_system = [&] {
-    System s;
-    s.params.dt = sc.time.dt;
-    s.params.skin = sc.neighbour.skin;
-    s.params.reorder = sc.neighbour.reorder;
-    s.params.kernel = sc.run.kernel == "reference" ? Kernel::reference : Kernel::fast;
-    return s;
-  };
-  System sys = fresh_system();
-  log(fmt("mdem: %lld discs, alpha = %g, %d threads, kernel %s",
-          static_cast<long long>(file ? file->x.size() : static_cast<std::size_t>(sc.specimen.count)),
-          sc.contact.alpha, omp_get_max_threads(), sc.run.kernel.c_str()));
-
+  const auto t_start = Clock::now();
   // the reference assembly: from the cache, or prepared and cached (biaxial); a box or free
   // specimen from a file starts as it is
   const std::string key = hash_hex(reference_key(sc) + file_hash);
   const fs::path cache_dir = sc.run.cache.empty() ? fs::absolute(opt.out).parent_path() / ".mdem-cache"
                                                   : fs::path(sc.run.cache);
   const fs::path cached = cache_dir / ("reference-" + key + ".state");
-  const auto t_start = Clock::now();
   bool from_cache = false;
   if (bounds != "biaxial") {
     const auto [w, h] = add_file_discs(sys, *file, sc.specimen.density);
@@ -407,7 +385,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
     }
   }
   if (!from_cache && bounds == "biaxial") {
-    prepare_reference(sys, sc, file.get(), progress, log);
+    prepare_reference(sys, sc, file, progress, log);
     std::error_code ec;
     fs::create_directories(cache_dir, ec);
     try {
@@ -420,10 +398,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   const double prep_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   save_state(out.path("reference.state"), sys, {});
 
-  // compression: the scene's law, platens at constant speed
-  sys.params.specimen = specimen_law(sc);
-  sys.params.boundary = smooth_law(sc);
-  sys.params.local_damping = 0.0;
+  // compression: the platens' law (the discs' is set by the caller), constant platen speed
   if (sys.walls.size() >= 2)
     for (auto w : {wall_bottom, wall_top}) sys.walls[w].law = platen_law(sc);
   for (std::size_t k = 0; k < sys.particles.size(); ++k) sys.particles.theta[k] = 0.0;
@@ -431,27 +406,173 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   sys.invalidate();
 
   const bool platens = sys.walls.size() >= 2;  // "none": the discs alone, nothing is loaded
-  const double h0 = specimen_height(sys);
-  const double a0 = specimen_area(sys);
-  const double p0 = sc.loading.confining_pressure;
-  const std::int64_t cycles = sc.loading.cycles;
-  const double v = platens ? sc.loading.axial_strain * h0 / (static_cast<double>(cycles) * sc.time.dt) : 0.0;
+  LoopState ls;
+  ls.h0 = specimen_height(sys);
+  ls.a0 = specimen_area(sys);
+  ls.platen_speed = platens ? sc.loading.axial_strain * ls.h0 / (static_cast<double>(sc.loading.cycles) * sc.time.dt) : 0.0;
+  ls.preparation_cycles = static_cast<std::int64_t>(sys.cycle);
+  ls.tracers = static_cast<std::int64_t>(n_tracers);
+  ls.reference_from_cache = from_cache;
+  ls.preparation_seconds = prep_seconds;
   if (platens) {
-    sys.walls[wall_bottom].wall.vy = 0.5 * v;
-    sys.walls[wall_top].wall.vy = -0.5 * v;
+    sys.walls[wall_bottom].wall.vy = 0.5 * ls.platen_speed;
+    sys.walls[wall_top].wall.vy = -0.5 * ls.platen_speed;
   }
   log(fmt("compress: H0 = %.5f m, A0 = %.6f m^2, platen speed %.4g m/s each, %lld cycles to eps11 = %g, %zu tracers",
-          h0, a0, 0.5 * v, static_cast<long long>(cycles), sc.loading.axial_strain, n_tracers));
+          ls.h0, ls.a0, 0.5 * ls.platen_speed, static_cast<long long>(sc.loading.cycles), sc.loading.axial_strain,
+          n_tracers));
+  return ls;
+}
 
-  History history(out.path("history.csv"));
+/// A resumed run: its checkpoint into sys and the loop variables, after checking that it belongs
+/// to this run folder (its scene, its history.csv). Throws InputError; writes nothing.
+LoopState resume_state(System& sys, const RunOptions& opt) {
+  const fs::path dir = opt.out;
+  const fs::path file = dir / "checkpoint.state";
+  std::error_code ec;
+  if (!fs::exists(file, ec)) {
+    if (fs::exists(dir / "final.state", ec))
+      throw InputError("--resume " + dir.string() + ": the run is complete (final.state is there, no checkpoint)");
+    throw InputError("--resume " + dir.string() + ": no checkpoint.state (the run stopped before its first "
+                     "checkpoint in the compression phase); run it again with --force");
+  }
+  Checkpoint ck;
+  try {
+    ck = load_checkpoint(file, sys);
+  } catch (const std::exception& e) {
+    throw InputError(std::string("cannot resume: ") + e.what());
+  }
+  const auto scene = ck.labels.find("scene");
+  if (scene == ck.labels.end())
+    throw InputError("cannot resume: checkpoint " + file.string() + " names no scene (not written by mdem run)");
+  const std::string changes = scene_changes(opt.scene_text, scene->second);
+  if (!changes.empty())
+    throw InputError("cannot resume " + dir.string() + ": its scene.toml differs from the scene of the checkpoint: " +
+                     changes + " (a run goes on with the scene it started with)");
+  LoopState ls;
+  try {
+    ls = LoopState::from_meta(ck.meta);
+  } catch (const std::exception& e) {
+    throw InputError("cannot resume from " + file.string() + ": " + e.what());
+  }
+  const auto hist = ck.labels.find("history");
+  if (hist == ck.labels.end() || history_hash(dir / "history.csv", ls.history_bytes) != hist->second)
+    throw InputError("cannot resume " + dir.string() + ": history.csv does not begin with the " +
+                     std::to_string(ls.history_bytes) + " bytes the checkpoint was written after (edited, "
+                     "cut, or the checkpoint of another run)");
+  return ls;
+}
+
+}  // namespace
+
+int run_scene(const Scene& sc, const RunOptions& opt) {
+  const std::string& bounds = sc.specimen.boundaries;
+  if (bounds != "biaxial" && sc.specimen.file.empty())
+    throw InputError("specimen.boundaries = \"" + bounds + "\" needs a specimen.file (the generator "
+                     "builds the biaxial test only)");
+  if (sc.run.threads > 0) omp_set_num_threads(static_cast<int>(sc.run.threads));
+
+  // everything that can be checked before writing anything (a resumed run was checked when it
+  // started; its discs are in the checkpoint)
+  std::unique_ptr<ParticleFile> file;
+  std::string file_hash;
+  if (!sc.specimen.file.empty() && !opt.resume) {
+    file = std::make_unique<ParticleFile>(read_particle_file(sc.specimen.file));
+    std::ifstream in(sc.specimen.file, std::ios::binary);
+    std::stringstream bytes;
+    bytes << in.rdbuf();
+    file_hash = hash_hex(bytes.str());
+  }
+  if (!opt.resume) {
+    System probe;
+    const std::vector<double>& radii = file ? file->r : sc.specimen.radii;
+    for (double r : radii) probe.particles.add(0, 0, r, sc.specimen.density);
+    if (bounds == "biaxial") probe.particles.add(0, 0, sc.membrane.radius, sc.membrane.density);
+    const ContactParams law = specimen_law(sc);
+    const double dt_crit = critical_time_step(law, probe.particles, variant_for(law).rolling,
+                                              static_cast<int>(sc.time.critical_coordination));
+    std::cout << fmt("time step %.3g s, critical time step %.3g s (ratio %.2f)", sc.time.dt, dt_crit,
+                     sc.time.dt / dt_crit)
+              << '\n';
+    if (sc.time.dt > dt_crit && !sc.time.allow_unstable)
+      throw InputError(fmt("time.dt = %.4g s exceeds the critical time step %.4g s; lower it or set "
+                           "time.allow_unstable = true",
+                           sc.time.dt, dt_crit));
+  }
+  auto fresh_system = [&] {
+    System s;
+    s.params.dt = sc.time.dt;
+    s.params.skin = sc.neighbour.skin;
+    s.params.reorder = sc.neighbour.reorder;
+    s.params.kernel = sc.run.kernel == "reference" ? Kernel::reference : Kernel::fast;
+    return s;
+  };
+  System sys = fresh_system();
+  Checkpointer checkpoints(opt.out, sc.output.checkpoint_every, opt.scene_text);
+  LoopState ls;
+  if (opt.resume) {
+    ls = resume_state(sys, opt);  // refuses a bad checkpoint before anything is written
+    checkpoints.set_last_cycle(ls.cycle);
+  }
+  OutputFolder out = opt.resume ? OutputFolder::existing(opt.out) : OutputFolder(opt.out, opt.force);
+
+  Log log;
+  log.file.open(out.path("log.txt"), opt.resume ? std::ios::app : std::ios::trunc);
+  Progress progress(opt.progress);
+  if (!opt.resume) out.write_text("scene.toml", opt.scene_text);
+  log(fmt("mdem: %lld discs, alpha = %g, %d threads, kernel %s",
+          static_cast<long long>(opt.resume ? sys.particles.size()
+                                            : file ? file->x.size() : static_cast<std::size_t>(sc.specimen.count)),
+          sc.contact.alpha, omp_get_max_threads(), sc.run.kernel.c_str()));
+  const auto t_start = Clock::now();
+  if (!opt.resume) ls = start_compression(sys, sc, opt, file.get(), file_hash, out, progress, log, fresh_system);
+
+  // compression: the scene's law, platens at constant speed
+  sys.params.specimen = specimen_law(sc);
+  sys.params.boundary = smooth_law(sc);
+  sys.params.local_damping = 0.0;
+  const bool platens = sys.walls.size() >= 2;  // "none": the discs alone, nothing is loaded
+  const double h0 = ls.h0;
+  const double a0 = ls.a0;
+  const double p0 = sc.loading.confining_pressure;
+  const std::int64_t cycles = sc.loading.cycles;
+  const double v = ls.platen_speed;
+  const bool from_cache = ls.reference_from_cache;
+  const double prep_seconds = ls.preparation_seconds;
+  const auto n_tracers = static_cast<std::size_t>(ls.tracers);
+  if (opt.resume) {
+    log(fmt("resume: from the checkpoint after compression cycle %lld of %lld (%s)",
+            static_cast<long long>(ls.cycle), static_cast<long long>(cycles),
+            checkpoints.file().c_str()));
+    // history.csv and the .pvd series back to the checkpoint (resume_state checked the rows)
+    fs::resize_file(out.path("history.csv"), static_cast<std::uintmax_t>(ls.history_bytes));
+  }
+
+  History history(out.path("history.csv"), opt.resume);
   Snapshots snaps(out, sc.output.contacts);
-  std::size_t next_stage = 0;
-  const std::uint64_t c0 = sys.cycle;
+  if (opt.resume) snaps.resume(ls.snapshots, ls.last_snapshot_time);
+  auto next_stage = static_cast<std::size_t>(ls.next_stage);
+  const auto c0 = static_cast<std::uint64_t>(ls.preparation_cycles);
   const auto t_comp = Clock::now();
-  double peak_ratio = 0, eps_at_peak = 0, max_membrane_share = 0;
+  double peak_ratio = ls.peak_ratio, eps_at_peak = ls.eps_at_peak, max_membrane_share = ls.max_membrane_share;
   BiaxialMeasures last{};
-  for (std::int64_t c = 0; c <= cycles; ++c) {
-    sys.compute_forces();
+  // the loop variables as they are once `done` compression cycles are done: a checkpoint's
+  auto loop_state = [&](std::int64_t done) {
+    LoopState s = ls;
+    s.cycle = done;
+    s.next_stage = static_cast<std::int64_t>(next_stage);
+    s.peak_ratio = peak_ratio;
+    s.eps_at_peak = eps_at_peak;
+    s.max_membrane_share = max_membrane_share;
+    s.snapshots = snaps.count();
+    s.last_snapshot_time = snaps.last_time();
+    s.history_bytes = history.bytes();
+    return s;
+  };
+  const std::int64_t c_start = ls.cycle;
+  for (std::int64_t c = c_start; c <= cycles; ++c) {
+    compute_forces_checked(sys, "compress", fmt(" (compression cycle %lld)", static_cast<long long>(c)) +
+                                                checkpoints.kept());
     const double eps11 = platens ? (h0 - specimen_height(sys)) / h0 : 0.0;
     const bool stage = platens ? next_stage < sc.output.stages.size() &&
                                      eps11 >= sc.output.stages[next_stage] - 0.5 * v / h0 * sc.time.dt
@@ -459,13 +580,15 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
     const bool record = c % sc.output.record_every == 0 || c == cycles || stage;
     const bool extra = sc.output.every > 0 && c > 0 && c % sc.output.every == 0;
     if (record || extra) {
+      check_finite(sys, "compress", fmt(" (compression cycle %lld, eps11 = %.4f)", static_cast<long long>(c), eps11) +
+                                        checkpoints.kept());
       const BiaxialMeasures m = measure_biaxial(sys);
       last = m;
       const double epsv = (a0 - m.area) / a0;
       const double ratio = m.sigma(0, 0) != 0.0 ? m.sigma(1, 1) / m.sigma(0, 0) : 0.0;
       if (!std::isfinite(m.sigma.sum()) || !std::isfinite(m.kinetic_energy))
-        throw std::runtime_error(fmt("a value is not finite at cycle %llu (eps11 = %.4f)",
-                                     static_cast<unsigned long long>(sys.cycle), eps11));
+        throw NonFiniteError(fmt("a stress or the kinetic energy is not finite at cycle %llu (eps11 = %.4f)",
+                                 static_cast<unsigned long long>(sys.cycle), eps11) + checkpoints.kept());
       const std::int64_t esc = find_escaped(sys);
       if (esc >= 0) {
         // keep the evidence: the state and a snapshot of the moment it was found
@@ -498,9 +621,12 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
       progress.remaining(static_cast<double>(cycles - c));
       progress.show("compress", static_cast<double>(c) / static_cast<double>(cycles),
                     fmt("eps11 %.4f  s11/s22 %.3f  epsv %+.4f", eps11, ratio, epsv),
-                    static_cast<double>(c) / std::max(secs, 1e-9));
+                    static_cast<double>(c - c_start) / std::max(secs, 1e-9));
     }
-    if (c < cycles) sys.integrate();
+    if (c < cycles) {
+      sys.integrate();
+      if (checkpoints.due(c + 1)) checkpoints.save(sys, loop_state(c + 1));
+    }
   }
   progress.done();
   const double comp_seconds = std::chrono::duration<double>(Clock::now() - t_comp).count();
@@ -523,7 +649,8 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
       {"wall_seconds", wall_seconds},
       {"preparation_seconds", prep_seconds},
       {"compression_seconds", comp_seconds},
-      {"cycles_per_second", static_cast<double>(cycles) / comp_seconds},
+      {"cycles_per_second", static_cast<double>(cycles - c_start) / comp_seconds},
+      {"resumed_after_cycle", c_start},
       {"threads", omp_get_max_threads()},
       {"initial_height_m", h0},
       {"initial_area_m2", a0},
@@ -540,7 +667,10 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   log(fmt("done: peak stress ratio %.4f at eps11 = %.4f; membrane load share <= %.3f %%; %.1f s "
           "(%.0f compression cycles/s)",
           peak_ratio, eps_at_peak, 100 * max_membrane_share, wall_seconds,
-          static_cast<double>(cycles) / comp_seconds));
+          static_cast<double>(cycles - c_start) / comp_seconds));
+  // the run is complete: its checkpoint is of no more use
+  std::error_code ec;
+  fs::remove(checkpoints.file(), ec);
   return 0;
 }
 

@@ -3,7 +3,8 @@
 // Phases: generate (random discs, radius growth in the rigid frame) -> compact (servo on the four
 // rigid walls at the preparation friction) -> consolidate (membranes replace the side walls,
 // Table 1 friction, local damping) -> relax (no local damping) = the reference assembly, cached ->
-// compress (platens at constant speed, sigma22 = p0 from the membranes) to the final strain.
+// compress (platens at constant speed, sigma22 = p0 from the membranes) to the final strain,
+// with a checkpoint every output.checkpoint_every cycles and on SIGINT/SIGTERM (checkpoint.hpp).
 #pragma once
 
 #include <filesystem>
@@ -19,6 +20,7 @@ struct RunOptions {
   bool force = false;                 // replace an existing run folder
   int progress = -1;                  // progress line on stderr: 1 on, 0 off, -1 when a terminal
   std::string scene_text;             // the effective scene as TOML (written into the run folder)
+  bool resume = false;                // continue the interrupted run in `out` from its checkpoint
 };
 
 /// Raised for input the run cannot use (exit code 2); other std::exceptions are run failures.
@@ -27,7 +29,9 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Runs the scene. Returns 0 on success; throws InputError or std::runtime_error.
+/// Runs the scene (with opt.resume: goes on from the checkpoint in opt.out; the scene must be the
+/// one the run started with). Returns 0 on success; throws InputError, Interrupted
+/// (checkpoint.hpp) or std::runtime_error.
 int run_scene(const Scene& scene, const RunOptions& opt);
 
 }  // namespace mdem

@@ -1,8 +1,10 @@
-// mdem: the command-line driver. `mdem run [SCENE] ...`, `mdem check SCENE`.
+// mdem: the command-line driver. `mdem run [SCENE] ...`, `mdem run --resume DIR`, `mdem check SCENE`.
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <iostream>
 
 #include "biaxial_run.hpp"
+#include "checkpoint.hpp"
 #include "scene.hpp"
 
 int main(int argc, char** argv) {
@@ -16,11 +18,19 @@ int main(int argc, char** argv) {
   std::string out = "run";
   int threads = -1;
   bool progress = false, quiet = false;
-  run->add_option("scene", scene_file, "Scene file (TOML); none: the built-in default scene");
-  run->add_option("--out,-o", out, "Run folder to write")->capture_default_str();
-  run->add_option("--set,-s", sets, "Override a scene value, KEY=VALUE (TOML value), repeatable");
+  std::string resume;
+  auto* scene_opt = run->add_option("scene", scene_file, "Scene file (TOML); none: the built-in default scene");
+  auto* out_opt = run->add_option("--out,-o", out, "Run folder to write")->capture_default_str();
+  auto* set_opt = run->add_option("--set,-s", sets, "Override a scene value, KEY=VALUE (TOML value), repeatable");
   run->add_option("--threads,-t", threads, "OpenMP threads (default: run.threads, 0 = all cores)");
-  run->add_flag("--force,-f", opt.force, "Replace an existing run folder");
+  auto* force_opt = run->add_flag("--force,-f", opt.force, "Replace an existing run folder");
+  run->add_option("--resume,-r", resume,
+                  "Continue the interrupted run in DIR from its checkpoint, with the scene in DIR/scene.toml")
+      ->excludes(scene_opt)
+      ->excludes(out_opt)
+      ->excludes(set_opt)
+      ->excludes(force_opt)
+      ->type_name("DIR");
   run->add_flag("--progress", progress, "Progress line on stderr even when it is not a terminal");
   run->add_flag("--quiet,-q", quiet, "No progress line");
 
@@ -45,10 +55,19 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (threads >= 0) sets.push_back("run.threads=" + std::to_string(threads));
+    if (!resume.empty()) {
+      // the scene the run started with (the thread count may change: results do not depend on it)
+      if (!std::filesystem::is_regular_file(resume + "/scene.toml"))
+        throw mdem::InputError("--resume " + resume + ": no scene.toml there (not an mdem run folder)");
+      scene_file = resume + "/scene.toml";
+      out = resume;
+      opt.resume = true;
+    }
     const mdem::Scene s = mdem::load_scene(scene_file, sets);
     opt.out = out;
     opt.progress = quiet ? 0 : (progress ? 1 : -1);
     opt.scene_text = mdem::to_toml(s);
+    mdem::install_interrupt_handlers();
     return mdem::run_scene(s, opt);
   } catch (const mdem::SceneError& e) {
     std::cerr << "mdem: error: " << e.what() << '\n';
@@ -56,6 +75,9 @@ int main(int argc, char** argv) {
   } catch (const mdem::InputError& e) {
     std::cerr << "mdem: error: " << e.what() << '\n';
     return 2;
+  } catch (const mdem::Interrupted& e) {
+    std::cerr << "mdem: " << e.what() << '\n';
+    return 128 + e.signal();
   } catch (const std::exception& e) {
     std::cerr << "mdem: run failed: " << e.what() << '\n';
     return 1;

@@ -1,7 +1,16 @@
 #include "output.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <limits>
 #include <stdexcept>
+
+#include "biaxial_run.hpp"
 
 #include "mdem/viz/atomic_file.hpp"
 #include "mdem/viz/csv.hpp"
@@ -17,17 +26,37 @@ OutputFolder::OutputFolder(fs::path dir, bool force) : dir_(std::move(dir)) {
   std::error_code ec;
   if (fs::exists(dir_, ec)) {
     if (!fs::is_directory(dir_, ec))
-      throw std::runtime_error("output " + dir_.string() + " exists and is not a folder");
+      throw InputError("--out " + dir_.string() + " exists and is not a folder");
     if (!fs::is_empty(dir_, ec)) {
       if (!force)
-        throw std::runtime_error("output folder " + dir_.string() +
-                                 " exists and is not empty; choose another --out or add --force");
+        throw InputError("output folder " + dir_.string() +
+                         " exists and is not empty; choose another --out, add --force to replace it, "
+                         "or --resume it if it holds an interrupted run");
       for (const auto& e : fs::directory_iterator(dir_)) fs::remove_all(e.path(), ec);
     }
   }
+  ec.clear();
   fs::create_directories(dir_, ec);
   if (ec || !fs::is_directory(dir_))
-    throw std::runtime_error("cannot create output folder " + dir_.string() + ": " + ec.message());
+    throw InputError("cannot create the output folder " + dir_.string() + ": " +
+                     (ec ? ec.message() : std::string("a part of the path is not a folder")));
+  // a folder that cannot be written (a read-only mount) fails here, before the run starts
+  const fs::path probe = dir_ / (".mdem-write-test." + std::to_string(::getpid()));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    const int err = errno;
+    throw InputError("cannot write into the output folder " + dir_.string() + ": " + std::strerror(err));
+  }
+  ::close(fd);
+  ::unlink(probe.c_str());
+}
+
+OutputFolder OutputFolder::existing(fs::path dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError("--resume " + dir.string() + ": not a folder");
+  OutputFolder f;
+  f.dir_ = std::move(dir);
+  return f;
 }
 
 void OutputFolder::write_text(const std::string& name, const std::string& text) const {
@@ -38,7 +67,7 @@ struct History::Impl {
   viz::CsvWriter csv;
 };
 
-History::History(const fs::path& file)
+History::History(const fs::path& file, bool resume)
     : impl_(std::make_unique<Impl>(Impl{viz::CsvWriter(
           file,
           {{"cycle", "compression cycles done [-]"},
@@ -62,9 +91,14 @@ History::History(const fs::path& file)
            {"area", "specimen area inside platens and membranes [m^2]"},
            {"height", "distance between the platens [m]"}},
           {" mdem history of the compression phase: one row per recording interval. SI units.",
-           " Axes: the paper's x1 is vertical (y in the files), x2 lateral (x). Compression positive."})})) {}
+           " Axes: the paper's x1 is vertical (y in the files), x2 lateral (x). Compression positive."},
+          resume ? viz::CsvWriter::Mode::resume : viz::CsvWriter::Mode::create)})) {}
 
 History::~History() = default;
+
+std::int64_t History::bytes() const {
+  return static_cast<std::int64_t>(fs::file_size(impl_->csv.path()));
+}
 
 void History::row(std::initializer_list<double> values) {
   impl_->csv.write_row(std::span<const double>(values.begin(), values.size()));
@@ -75,6 +109,7 @@ struct Snapshots::Impl {
   bool contacts;
   viz::PvdCollection particles_pvd, contacts_pvd;
   int count = 0;
+  double last_time = -std::numeric_limits<double>::infinity();
   bool docs_written = false;
 };
 
@@ -116,7 +151,24 @@ void Snapshots::write(const System& sys, const BiaxialMeasures& m, double cycle,
     s.out.write_text("FIELDS.md", doc);
     s.docs_written = true;
   }
+  s.last_time = 100.0 * eps11;
   ++s.count;
 }
+
+void Snapshots::resume(std::int64_t count, double last_time) {
+  Impl& s = *impl_;
+  for (viz::PvdCollection* c : {&s.particles_pvd, &s.contacts_pvd}) {
+    std::error_code ec;
+    if (!fs::exists(c->path(), ec)) continue;
+    *c = viz::PvdCollection::load(c->path());
+    c->erase_after(last_time);
+  }
+  s.count = static_cast<int>(count);
+  s.last_time = last_time;
+  s.docs_written = count > 0;
+}
+
+std::int64_t Snapshots::count() const { return impl_->count; }
+double Snapshots::last_time() const { return impl_->last_time; }
 
 }  // namespace mdem

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <cstdint>
 #include <initializer_list>
 #include <memory>
 #include <string>
@@ -15,22 +16,29 @@ namespace mdem {
 
 class OutputFolder {
  public:
-  /// Creates `dir`; an existing non-empty folder is refused unless force (then emptied).
+  /// Creates `dir`; an existing non-empty folder is refused unless force (then emptied). Throws
+  /// InputError (biaxial_run.hpp) when the folder is refused or cannot be created.
   OutputFolder(std::filesystem::path dir, bool force);
+  /// An existing run folder, as it is (a resumed run). Throws InputError if it is not a folder.
+  static OutputFolder existing(std::filesystem::path dir);
   [[nodiscard]] std::filesystem::path path(const std::string& name) const { return dir_ / name; }
   [[nodiscard]] const std::filesystem::path& dir() const { return dir_; }
   void write_text(const std::string& name, const std::string& text) const;
 
  private:
+  OutputFolder() = default;
   std::filesystem::path dir_;
 };
 
 /// history.csv: a commented header (units, signs), then one flushed row per recording interval.
 class History {
  public:
-  explicit History(const std::filesystem::path& file);
+  /// resume: keep the rows of an existing file (cut back to the checkpoint beforehand).
+  explicit History(const std::filesystem::path& file, bool resume = false);
   ~History();
   void row(std::initializer_list<double> values);
+  /// Bytes in the file so far (every row is flushed).
+  [[nodiscard]] std::int64_t bytes() const;
 
  private:
   struct Impl;
@@ -44,6 +52,12 @@ class Snapshots {
   ~Snapshots();
   void write(const System& sys, const BiaxialMeasures& m, double cycle, double time, double eps11,
              double epsv, double ratio);
+  /// A resumed run: `count` snapshots were written up to the checkpoint, the last at .pvd time
+  /// `last_time`; the .pvd series are reloaded and cut back to it (later VTU files are rewritten).
+  void resume(std::int64_t count, double last_time);
+  [[nodiscard]] std::int64_t count() const;
+  /// The .pvd time (eps11 in %) of the last snapshot, -inf before the first.
+  [[nodiscard]] double last_time() const;
 
  private:
   struct Impl;

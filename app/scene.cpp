@@ -107,6 +107,8 @@ const std::array kFields = {
     MDEM_FIELD(output, every, "-", "cycles between extra snapshots (0: stages only)"),
     MDEM_FIELD(output, stages, "-", "eps11 of the snapshots, ascending"),
     MDEM_FIELD(output, contacts, "", "write the contacts VTU with every snapshot"),
+    MDEM_FIELD(output, checkpoint_every, "-",
+               "compression cycles between checkpoints (0: only on SIGINT/SIGTERM)"),
 
     MDEM_FIELD(run, threads, "-", "OpenMP threads (0: all cores)"),
     MDEM_FIELD(run, kernel, "", "\"fast\" | \"reference\""),
@@ -617,6 +619,7 @@ void validate(const Scene& s) {
   const auto& o = s.output;
   at_least("output.record_every", o.record_every, 1);
   at_least("output.every", o.every, 0);
+  at_least("output.checkpoint_every", o.checkpoint_every, 0);
   for (std::size_t i = 0; i < o.stages.size(); ++i) {
     if (!(o.stages[i] >= 0.0 && o.stages[i] <= l.axial_strain))
       fail("output.stages",

@@ -104,6 +104,8 @@ struct Scene {
     std::int64_t every = 0;            // -, cycles between extra snapshots (0: stages only)
     std::vector<double> stages = {0.0, 0.011, 0.022, 0.033, 0.044, 0.055};  // -, eps11 of snapshots
     bool contacts = true;              // write the contacts VTU with every snapshot
+    std::int64_t checkpoint_every = 20000;  // -, compression cycles between checkpoints (0: only
+                                            //    on SIGINT/SIGTERM)
     friend bool operator==(const Output&, const Output&) = default;
   } output;
 

@@ -68,6 +68,11 @@ void ContactList::rebuild(const Particles& p, const std::vector<PairIndex>& pair
     }
   }
 
+  rebuild_gather(p);
+}
+
+void ContactList::rebuild_gather(const Particles& p) {
+  const std::size_t n = size();
   for (auto* v : {&fx, &fy, &fn, &ft, &moment, &torque_i, &torque_j}) v->assign(n, 0.0);
   state.assign(n, 0);
 

@@ -72,6 +72,43 @@ void System::rebuild() {
   ++rebuilds;
 }
 
+System::BuildState System::build_state() const {
+  BuildState b;
+  b.x.assign(x_build_.begin(), x_build_.end());
+  b.y.assign(y_build_.begin(), y_build_.end());
+  b.wall_x = wall_x_build_;
+  b.wall_y = wall_y_build_;
+  b.growth = growth_since_build_;
+  b.stale = stale_;
+  return b;
+}
+
+void System::restore_build_state(const BuildState& b) {
+  const std::size_t n = particles.size();
+  bool fits = b.x.size() == n && b.y.size() == n && b.wall_x.size() == walls.size() &&
+              b.wall_y.size() == walls.size() && contacts.i.size() == contacts.key.size() &&
+              contacts.j.size() == contacts.key.size() && contacts.n_specimen <= contacts.size();
+  for (std::size_t c = 0; fits && c < contacts.size(); ++c)
+    fits = contacts.i[c] < n && contacts.j[c] < n &&
+           contacts.key[c] == contact_key(particles.id[contacts.i[c]], particles.id[contacts.j[c]]);
+  if (!fits) {
+    stale_ = true;
+    return;
+  }
+  x_build_.assign(b.x.begin(), b.x.end());
+  y_build_.assign(b.y.begin(), b.y.end());
+  wall_x_build_ = b.wall_x;
+  wall_y_build_ = b.wall_y;
+  growth_since_build_ = b.growth;
+  contacts.rebuild_gather(particles);
+  for (WallContacts::Entry& e : wall_contacts.entries) {
+    e.particle = particles.index_of[e.id];
+    e.nx = -walls[e.wall].wall.nx;
+    e.ny = -walls[e.wall].wall.ny;
+  }
+  stale_ = b.stale;
+}
+
 bool System::needs_rebuild() const {
   if (stale_ || x_build_.size() != particles.size()) return true;
   const auto n = static_cast<std::ptrdiff_t>(particles.size());

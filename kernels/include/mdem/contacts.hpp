@@ -56,6 +56,9 @@ struct ContactList {
   /// Replaces the pairs with `pairs` (from candidate_pairs), carrying over the history of every
   /// pair already present, and rebuilds the gather. Pairs of class `excluded` are dropped.
   void rebuild(const Particles& p, const std::vector<PairIndex>& pairs);
+  /// Resets the results of the last force pass and rebuilds the gather from the pairs as they
+  /// are (i, j, key, n_specimen and the history set directly, e.g. restored from a checkpoint).
+  void rebuild_gather(const Particles& p);
 
   /// Number of touching contacts (specimen and boundary) after the last force pass.
   [[nodiscard]] std::size_t touching_count(std::size_t begin, std::size_t end) const;

@@ -38,6 +38,23 @@ class System {
 
   /// Force the next compute_forces() to rebuild the candidate pairs (after editing the system).
   void invalidate() { stale_ = true; }
+
+  /// What decides when the candidate pairs are next rebuilt: the positions at the last rebuild
+  /// and the radius growth since. With the particles, the contact pairs (i, j, key, history) and
+  /// the wall contacts as they are, it restores a system exactly (checkpoints): the restored one
+  /// rebuilds at the same cycles and keeps its arrays in the same order as the one saved, so even
+  /// the order-dependent diagnostic sums come out bit for bit the same.
+  struct BuildState {
+    std::vector<double> x, y;            // m, disc positions at the last rebuild (array order)
+    std::vector<double> wall_x, wall_y;  // m, wall reference points at the last rebuild
+    double growth = 0.0;                 // m, radius growth since the last rebuild
+    bool stale = true;                   // a rebuild is due at the next force pass
+  };
+  [[nodiscard]] BuildState build_state() const;
+  /// Restores b (from build_state() of the system whose particles, contacts, walls and wall
+  /// contacts this one now holds): rebuilds the contact gather and the wall contacts' array
+  /// indices. A b that does not fit (other sizes) makes the next force pass rebuild instead.
+  void restore_build_state(const BuildState& b);
   /// Tell the system that radii grew by up to dr (m) since the last call (radius-growth
   /// preparation): the growth uses up skin like a displacement does.
   void note_radius_growth(double dr) { growth_since_build_ += dr; }

@@ -1,0 +1,208 @@
+#include "checkpoint.hpp"
+
+#include <csignal>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace mdem {
+
+namespace {
+
+volatile std::sig_atomic_t g_signal = 0;
+
+extern "C" void on_signal(int sig) {
+  g_signal = sig;
+  // SA_RESETHAND: the next one takes the default action (ends the process at once)
+}
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+}  // namespace
+
+void install_interrupt_handlers() {
+  struct sigaction sa = {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+int interrupt_signal() { return g_signal; }
+
+void request_interrupt(int sig) { g_signal = sig; }
+
+std::string find_non_finite(const System& sys) {
+  const Particles& p = sys.particles;
+  const std::pair<const char*, const aligned_vector<double>*> arrays[] = {
+      {"x", &p.x},   {"y", &p.y},   {"vx", &p.vx},         {"vy", &p.vy},
+      {"omega", &p.omega}, {"fx", &p.fx}, {"fy", &p.fy}, {"torque", &p.torque}};
+  std::size_t bad = 0, first = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    bool ok = true;
+    for (const auto& [name, a] : arrays) ok = ok && (k >= a->size() || std::isfinite((*a)[k]));
+    if (ok) continue;
+    if (bad == 0 || p.id[k] < p.id[first]) first = k;
+    ++bad;
+  }
+  if (bad > 0) {
+    for (const auto& [name, a] : arrays) {
+      if (first < a->size() && !std::isfinite((*a)[first])) {
+        std::string s = "disc " + std::to_string(p.id[first]) + ": " + name + " = " + number((*a)[first]);
+        if (bad > 1) s += " (and " + std::to_string(bad - 1) + " more disc" + (bad > 2 ? "s" : "") + ")";
+        return s;
+      }
+    }
+  }
+  for (std::size_t w = 0; w < sys.walls.size(); ++w) {
+    const Wall& wl = sys.walls[w].wall;
+    const std::pair<const char*, double> q[] = {{"px", wl.px}, {"py", wl.py}, {"vx", wl.vx}, {"vy", wl.vy}};
+    for (const auto& [name, v] : q)
+      if (!std::isfinite(v)) return "wall " + std::to_string(w) + ": " + name + " = " + number(v);
+  }
+  return {};
+}
+
+void check_finite(const System& sys, const std::string& phase, const std::string& where) {
+  const std::string bad = find_non_finite(sys);
+  if (bad.empty()) return;
+  throw NonFiniteError(phase + ": " + bad + " at cycle " + std::to_string(sys.cycle) + where);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+StateMeta LoopState::to_meta() const {
+  // every value is an integer below 2^53 or a double: exact in a double
+  return {{"cycle", static_cast<double>(cycle)},
+          {"next_stage", static_cast<double>(next_stage)},
+          {"peak_ratio", peak_ratio},
+          {"eps_at_peak", eps_at_peak},
+          {"max_membrane_share", max_membrane_share},
+          {"h0", h0},
+          {"a0", a0},
+          {"platen_speed", platen_speed},
+          {"preparation_cycles", static_cast<double>(preparation_cycles)},
+          {"tracers", static_cast<double>(tracers)},
+          {"reference_from_cache", reference_from_cache ? 1.0 : 0.0},
+          {"preparation_seconds", preparation_seconds},
+          {"snapshots", static_cast<double>(snapshots)},
+          {"last_snapshot_time", last_snapshot_time},
+          {"history_bytes", static_cast<double>(history_bytes)}};
+}
+
+LoopState LoopState::from_meta(const StateMeta& meta) {
+  auto get = [&](const char* key) {
+    const auto it = meta.find(key);
+    if (it == meta.end()) throw std::runtime_error(std::string("the checkpoint has no loop variable ") + key);
+    return it->second;
+  };
+  auto count = [&](const char* key) {
+    const double v = get(key);
+    if (!(v >= 0 && v < 9.0e15 && v == std::floor(v)))
+      throw std::runtime_error(std::string("the checkpoint's loop variable ") + key + " = " + number(v) +
+                               " is not a count");
+    return static_cast<std::int64_t>(v);
+  };
+  LoopState s;
+  s.cycle = count("cycle");
+  s.next_stage = count("next_stage");
+  s.peak_ratio = get("peak_ratio");
+  s.eps_at_peak = get("eps_at_peak");
+  s.max_membrane_share = get("max_membrane_share");
+  s.h0 = get("h0");
+  s.a0 = get("a0");
+  s.platen_speed = get("platen_speed");
+  s.preparation_cycles = count("preparation_cycles");
+  s.tracers = count("tracers");
+  s.reference_from_cache = get("reference_from_cache") != 0.0;
+  s.preparation_seconds = get("preparation_seconds");
+  s.snapshots = count("snapshots");
+  s.last_snapshot_time = get("last_snapshot_time");
+  s.history_bytes = count("history_bytes");
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+Checkpointer::Checkpointer(fs::path run_dir, std::int64_t every, std::string scene_text)
+    : dir_(std::move(run_dir)), every_(every), scene_(std::move(scene_text)) {}
+
+void Checkpointer::save(const System& sys, const LoopState& ls) {
+  check_finite(sys, "compress", " (compression cycle " + std::to_string(ls.cycle) + ")" + kept());
+  StateLabels labels{{"scene", scene_},
+                     {"history", history_hash(dir_ / "history.csv", ls.history_bytes)}};
+  save_checkpoint(file(), sys, ls.to_meta(), labels);
+  last_cycle_ = ls.cycle;
+  if (const int sig = interrupt_signal())
+    throw Interrupted(sig, std::string("interrupted by ") + (sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal") +
+                               " after compression cycle " + std::to_string(ls.cycle) + ": checkpoint written to " +
+                               file().string() + "; continue with: mdem run --resume " + dir_.string());
+}
+
+std::string Checkpointer::kept() const {
+  if (last_cycle_ < 0) return "; no checkpoint had been written";
+  return "; the last good checkpoint (compression cycle " + std::to_string(last_cycle_) + ") is kept: " +
+         file().string();
+}
+
+std::string history_hash(const fs::path& history, std::int64_t bytes) {
+  std::ifstream in(history, std::ios::binary);
+  std::string text(static_cast<std::size_t>(bytes), '\0');
+  if (!in || !in.read(text.data(), bytes)) return {};
+  return hash_hex(text);
+}
+
+std::string scene_changes(const std::string& now, const std::string& checkpoint) {
+  // to_toml writes one "key = value  # comment" line per key under its [section]
+  auto keys = [](const std::string& text) {
+    std::map<std::string, std::string> out;
+    std::istringstream in(text);
+    std::string line, section;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      if (line[0] == '[') {
+        section = line.substr(1, line.find(']') - 1);
+        continue;
+      }
+      const auto eq = line.find(" = ");
+      if (eq == std::string::npos) continue;
+      std::string value = line.substr(eq + 3);
+      // the value ends at the comment (strings are TOML-escaped: a '#' inside one is in quotes)
+      bool quoted = false;
+      std::size_t end = 0;
+      for (; end < value.size(); ++end) {
+        if (value[end] == '"' && (end == 0 || value[end - 1] != '\\')) quoted = !quoted;
+        if (value[end] == '#' && !quoted) break;
+      }
+      value = value.substr(0, end);
+      while (!value.empty() && value.back() == ' ') value.pop_back();
+      out[section + "." + line.substr(0, eq)] = value;
+    }
+    return out;
+  };
+  const auto a = keys(now), b = keys(checkpoint);
+  std::string diff;
+  auto add = [&](const std::string& k, const std::string& va, const std::string& vb) {
+    if (k == "run.threads") return;
+    diff += (diff.empty() ? "" : "; ") + k + " = " + va + " (the checkpoint's run: " + vb + ")";
+  };
+  for (const auto& [k, v] : a) {
+    const auto it = b.find(k);
+    if (it == b.end()) add(k, v, "no such key");
+    else if (it->second != v) add(k, v, it->second);
+  }
+  for (const auto& [k, v] : b)
+    if (!a.contains(k)) add(k, "no such key", v);
+  return diff;
+}
+
+}  // namespace mdem

@@ -1,0 +1,116 @@
+// What keeps a run from losing work: checkpoints of the compression loop (every
+// output.checkpoint_every cycles and on SIGINT/SIGTERM), the loop variables they carry, and the
+// check that stops a run whose discs hold a NaN or an infinity before it spoils a checkpoint.
+//
+// A checkpoint is `<run>/checkpoint.state` (state_io.hpp: versioned, checksummed, written
+// atomically): the System exactly as it is between two cycles, the loop variables (LoopState),
+// the effective scene and a hash of history.csv as it was then. `mdem run --resume DIR` restores
+// all of it, cuts history.csv and the .pvd series back to the checkpoint and goes on; the
+// history.csv and final.state it ends with are bit-identical to an uninterrupted run's.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "mdem/system.hpp"
+#include "state_io.hpp"
+
+namespace mdem {
+
+/// SIGINT and SIGTERM set a flag that the run checks at the end of each cycle (it then writes a
+/// checkpoint and stops); a second signal ends the process at once.
+void install_interrupt_handlers();
+/// The signal received since install_interrupt_handlers() (SIGINT, SIGTERM), or 0.
+int interrupt_signal();
+/// As if `sig` had been received (tests); 0 clears the flag.
+void request_interrupt(int sig);
+
+/// The run stopped on a signal after writing a checkpoint (or before there was anything to
+/// checkpoint); main exits with 128 + signal (130 for SIGINT, 143 for SIGTERM).
+class Interrupted : public std::runtime_error {
+ public:
+  Interrupted(int sig, const std::string& what) : std::runtime_error(what), sig_(sig) {}
+  [[nodiscard]] int signal() const { return sig_; }
+
+ private:
+  int sig_;
+};
+
+/// A disc or wall holds a NaN or an infinity (a run failure, exit code 1).
+class NonFiniteError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// "" when every position, velocity, force and torque of the discs and every wall position and
+/// velocity is finite; otherwise what is not, e.g. "disc 17: vx = nan (and 2 more discs)" (the
+/// lowest disc id, its first bad quantity in the order x, y, vx, vy, omega, fx, fy, torque).
+std::string find_non_finite(const System& sys);
+
+/// Throws NonFiniteError "<phase>: disc 17: vx = nan at cycle 1234<where>" if find_non_finite
+/// finds something.
+void check_finite(const System& sys, const std::string& phase, const std::string& where = "");
+
+/// The variables of the compression loop, all a checkpoint needs beside the System.
+struct LoopState {
+  std::int64_t cycle = 0;              // -, compression cycles done (the next one to run)
+  std::int64_t next_stage = 0;         // -, index of the next output.stages snapshot
+  double peak_ratio = 0.0;             // -, peak sigma11/sigma22 so far
+  double eps_at_peak = 0.0;            // -, eps11 at that peak
+  double max_membrane_share = 0.0;     // -, largest membrane share of the axial load so far
+  double h0 = 0.0;                     // m, specimen height at the start of compression
+  double a0 = 0.0;                     // m^2, specimen area at the start of compression
+  double platen_speed = 0.0;           // m/s, closing speed of the two platens together
+  std::int64_t preparation_cycles = 0; // -, System::cycle at the start of compression
+  std::int64_t tracers = 0;            // -, tracer discs flagged
+  bool reference_from_cache = false;
+  double preparation_seconds = 0.0;    // s
+  std::int64_t snapshots = 0;          // -, VTU snapshots written
+  double last_snapshot_time = -std::numeric_limits<double>::infinity();  // their .pvd time, % eps11
+  std::int64_t history_bytes = 0;      // -, size of history.csv
+
+  [[nodiscard]] StateMeta to_meta() const;
+  /// Throws std::runtime_error naming a missing key.
+  static LoopState from_meta(const StateMeta& meta);
+};
+
+/// Writes the checkpoints of one run folder.
+class Checkpointer {
+ public:
+  /// every: compression cycles between checkpoints (0: only on a signal).
+  Checkpointer(std::filesystem::path run_dir, std::int64_t every, std::string scene_text);
+
+  /// Whether to write one once `cycle` compression cycles are done (every N, or a signal came).
+  [[nodiscard]] bool due(std::int64_t cycle) const {
+    return (every_ > 0 && cycle % every_ == 0) || interrupt_signal() != 0;
+  }
+  /// Checks that sys is finite (NonFiniteError otherwise: the last good checkpoint stays), writes
+  /// the checkpoint, then throws Interrupted if a signal came.
+  void save(const System& sys, const LoopState& ls);
+
+  /// The compression cycle of the last checkpoint in the folder (-1: none yet).
+  [[nodiscard]] std::int64_t last_cycle() const { return last_cycle_; }
+  void set_last_cycle(std::int64_t c) { last_cycle_ = c; }
+  [[nodiscard]] std::filesystem::path file() const { return dir_ / "checkpoint.state"; }
+  /// " (the last good checkpoint, compression cycle N, is kept: <file>)" or "(no checkpoint yet)".
+  [[nodiscard]] std::string kept() const;
+
+ private:
+  std::filesystem::path dir_;
+  std::int64_t every_;
+  std::string scene_;
+  std::int64_t last_cycle_ = -1;
+};
+
+/// The label of history.csv's first `bytes` bytes kept in a checkpoint ("" if the file is shorter).
+std::string history_hash(const std::filesystem::path& history, std::int64_t bytes);
+
+/// "" if the two effective scenes (to_toml texts) agree on every key but run.threads (results do
+/// not depend on it), else the keys that differ with both values, e.g.
+/// "contact.alpha = 1.0 (the checkpoint's run: 5.0)".
+std::string scene_changes(const std::string& now, const std::string& checkpoint);
+
+}  // namespace mdem
