@@ -142,9 +142,9 @@ void stop_if_interrupted(const std::string& phase) {
 void compute_forces_checked(System& sys, const std::string& phase, const std::string& where) {
   try {
     sys.compute_forces();
-  } catch (const std::runtime_error&) {
+  } catch (const std::runtime_error& e) {
     check_finite(sys, phase, where);
-    throw;
+    throw std::runtime_error(phase + ": " + e.what() + " at cycle " + std::to_string(sys.cycle) + where);
   }
 }
 
@@ -301,7 +301,8 @@ void prepare_reference(System& sys, const Scene& sc, const ParticleFile* file, P
   const auto tg = Clock::now();
   for (std::int64_t c = 1; c <= g; ++c) {
     set_scale(s0 + (1.0 - s0) * static_cast<double>(c) / static_cast<double>(g));
-    sys.step();
+    compute_forces_checked(sys, "generate", "");
+    sys.integrate();
     stop_if_interrupted("generate");
     if (c % 1000 == 0) {
       check_finite(sys, "generate");
@@ -625,6 +626,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
     }
     if (c < cycles) {
       sys.integrate();
+      if (opt.after_cycle) opt.after_cycle(sys, c + 1);
       if (checkpoints.due(c + 1)) checkpoints.save(sys, loop_state(c + 1));
     }
   }

@@ -11,6 +11,7 @@
 #include <functional>
 #include <string>
 
+#include "mdem/system.hpp"
 #include "scene.hpp"
 
 namespace mdem {
@@ -21,6 +22,8 @@ struct RunOptions {
   int progress = -1;                  // progress line on stderr: 1 on, 0 off, -1 when a terminal
   std::string scene_text;             // the effective scene as TOML (written into the run folder)
   bool resume = false;                // continue the interrupted run in `out` from its checkpoint
+  // tests: called after each compression cycle's integration with the compression cycles done
+  std::function<void(System&, std::int64_t)> after_cycle;
 };
 
 /// Raised for input the run cannot use (exit code 2); other std::exceptions are run failures.

@@ -43,25 +43,29 @@ void request_interrupt(int sig) { g_signal = sig; }
 
 std::string find_non_finite(const System& sys) {
   const Particles& p = sys.particles;
+  // positions first, then velocities, then forces: a blow-up shows in a force, then in a
+  // velocity, then in a position, and spreads to the neighbours' forces at the next cycle, so
+  // the most advanced quantity points at where it started
   const std::pair<const char*, const aligned_vector<double>*> arrays[] = {
-      {"x", &p.x},   {"y", &p.y},   {"vx", &p.vx},         {"vy", &p.vy},
+      {"x", &p.x},   {"y", &p.y},   {"vx", &p.vx}, {"vy", &p.vy},
       {"omega", &p.omega}, {"fx", &p.fx}, {"fy", &p.fy}, {"torque", &p.torque}};
-  std::size_t bad = 0, first = 0;
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    bool ok = true;
-    for (const auto& [name, a] : arrays) ok = ok && (k >= a->size() || std::isfinite((*a)[k]));
-    if (ok) continue;
-    if (bad == 0 || p.id[k] < p.id[first]) first = k;
-    ++bad;
+  std::string first;
+  std::size_t bad = 0;
+  for (const auto& [name, a] : arrays) {
+    std::size_t at = p.size();
+    for (std::size_t k = 0; k < p.size() && k < a->size(); ++k)
+      if (!std::isfinite((*a)[k]) && (at == p.size() || p.id[k] < p.id[at])) at = k;
+    if (at < p.size() && first.empty())
+      first = "disc " + std::to_string(p.id[at]) + ": " + name + " = " + number((*a)[at]);
   }
-  if (bad > 0) {
-    for (const auto& [name, a] : arrays) {
-      if (first < a->size() && !std::isfinite((*a)[first])) {
-        std::string s = "disc " + std::to_string(p.id[first]) + ": " + name + " = " + number((*a)[first]);
-        if (bad > 1) s += " (and " + std::to_string(bad - 1) + " more disc" + (bad > 2 ? "s" : "") + ")";
-        return s;
-      }
+  if (!first.empty()) {
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      bool ok = true;
+      for (const auto& [name, a] : arrays) ok = ok && (k >= a->size() || std::isfinite((*a)[k]));
+      bad += ok ? 0 : 1;
     }
+    if (bad > 1) first += " (" + std::to_string(bad) + " discs hold non-finite values)";
+    return first;
   }
   for (std::size_t w = 0; w < sys.walls.size(); ++w) {
     const Wall& wl = sys.walls[w].wall;

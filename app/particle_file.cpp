@@ -33,6 +33,9 @@ ParticleFile read_particle_file(const std::filesystem::path& file) {
   int row = 0;
   bool first = true;
   int columns = 0;
+  bool has_id = false;                   // a header whose first column is "id"
+  std::map<double, int> id_row;          // id -> its row
+  std::vector<double> ids;
   while (std::getline(in, line)) {
     ++row;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -46,17 +49,34 @@ ParticleFile read_particle_file(const std::filesystem::path& file) {
     bool numeric = !cells.empty();
     for (std::size_t k = 0; k < cells.size() && numeric; ++k) numeric = parse_number(cells[k], v[k]);
     const std::string where = file.string() + ":" + std::to_string(row) + ": ";
+    const std::string layout = has_id ? "id, x, y, r[, vx, vy, omega]" : "x, y, r[, vx, vy, omega]";
     if (!numeric) {
       if (first) {  // a header
         first = false;
+        std::string c0 = cells.empty() ? "" : cells[0];
+        c0.erase(0, c0.find_first_not_of(" \t"));
+        c0.erase(c0.find_last_not_of(" \t") + 1);
+        has_id = c0 == "id";
         continue;
       }
-      throw InputError(where + "not a row of numbers (expected x, y, r[, vx, vy, omega])");
+      throw InputError(where + "not a row of numbers (expected " + layout + ")");
     }
     first = false;
+    if (has_id) {
+      if (!(v[0] >= 0 && v[0] < 4294967296.0 && v[0] == std::floor(v[0])))
+        throw InputError(where + "the id must be an integer in [0, 2^32), got " + cells[0]);
+      const auto [it, fresh] = id_row.emplace(v[0], row);
+      if (!fresh)
+        throw InputError(file.string() + ": rows " + std::to_string(it->second) + " and " +
+                         std::to_string(row) + ": duplicate id " + std::to_string(static_cast<long long>(v[0])));
+      ids.push_back(v[0]);
+      cells.erase(cells.begin());
+      v.erase(v.begin());
+    }
     if (cells.size() != 3 && cells.size() != 6)
-      throw InputError(where + "expected 3 (x, y, r) or 6 (x, y, r, vx, vy, omega) columns, got " +
-                       std::to_string(cells.size()));
+      throw InputError(where + "expected " + std::string(has_id ? "4" : "3") + " (" +
+                       (has_id ? "id, x, y, r" : "x, y, r") + ") or " + (has_id ? "7" : "6") + " (" + layout +
+                       ") columns, got " + std::to_string(cells.size() + (has_id ? 1 : 0)));
     if (columns == 0) columns = static_cast<int>(cells.size());
     if (static_cast<int>(cells.size()) != columns)
       throw InputError(where + "this row has " + std::to_string(cells.size()) + " columns, the first had " +
@@ -100,6 +120,21 @@ ParticleFile read_particle_file(const std::filesystem::path& file) {
                              " m, more than half the smaller radius");
         }
       }
+  }
+  if (has_id) {  // mdem numbers the discs in the order of their ids
+    std::vector<std::size_t> order(ids.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return ids[a] < ids[b]; });
+    ParticleFile sorted;
+    for (const std::size_t k : order) {
+      sorted.x.push_back(pf.x[k]);
+      sorted.y.push_back(pf.y[k]);
+      sorted.r.push_back(pf.r[k]);
+      sorted.vx.push_back(pf.vx[k]);
+      sorted.vy.push_back(pf.vy[k]);
+      sorted.omega.push_back(pf.omega[k]);
+    }
+    pf = std::move(sorted);
   }
   return pf;
 }

@@ -315,6 +315,52 @@ std::string expected_name(const Getter& g) {
       o.column);
 }
 
+// Scene values carry no units: every number is in the SI unit of its key (the comments of
+// to_toml name it). A value written with a unit, "5 mm", is a string: the error says what to write.
+std::string unit_hint(const Field& f, const toml::node& n) {
+  const auto* str = n.as_string();
+  if (!str) return {};
+  const std::string& text = str->get();
+  const std::string unit(f.unit == "-" ? "" : f.unit);
+  std::string hint = " (" + toml_string(text) + "): scene values are plain numbers in SI units";
+  if (!unit.empty()) hint += " (here " + unit + ")";
+  const char* b = text.data();
+  const char* e = b + text.size();
+  while (b < e && *b == ' ') ++b;
+  double v = 0.0;
+  const auto r = std::from_chars(b, e, v);
+  if (r.ec != std::errc() || !std::isfinite(v)) return hint;
+  std::string given(r.ptr, e);
+  given.erase(0, given.find_first_not_of(' '));
+  while (!given.empty() && given.back() == ' ') given.pop_back();
+  // given unit -> SI unit of the key: times `factor`, or divided by `divisor` (exact for 4 mm)
+  double factor = 0.0, divisor = 1.0;
+  if (given == unit) {
+    factor = 1.0;
+  } else if (given == "%" && unit.empty()) {
+    factor = 1.0;
+    divisor = 100.0;
+  } else if (!unit.empty() && given.size() > unit.size() &&
+             given.compare(given.size() - unit.size(), unit.size(), unit) == 0) {
+    const std::string prefix = given.substr(0, given.size() - unit.size());
+    const std::pair<const char*, double> prefixes[] = {{"n", -1e9}, {"u", -1e6}, {"\u00b5", -1e6},
+                                                      {"\u03bc", -1e6}, {"m", -1e3}, {"c", -1e2},
+                                                      {"k", 1e3}, {"M", 1e6}, {"G", 1e9}};
+    for (const auto& [p, x] : prefixes)
+      if (prefix == p && (prefix != "c" || unit == "m")) {
+        factor = x > 0 ? x : 1.0;
+        divisor = x > 0 ? 1.0 : -x;
+      }
+  }
+  if (factor == 0.0) return hint;
+  const double si = v * factor / divisor;
+  const bool integer = std::holds_alternative<std::int64_t& (*)(Scene&)>(f.get) && si == std::floor(si) &&
+                       std::abs(si) < 9.0e15;
+  const std::string value = integer ? std::to_string(static_cast<long long>(si)) : toml_float(si);
+  return hint + "; " + toml_string(text) + " is " + value + (unit.empty() ? "" : " " + unit) + ": write " +
+         value;
+}
+
 double read_number(const Field& f, const Origin& o, const toml::node& n, const char* where = "") {
   double v = 0.0;
   if (const auto* d = n.as_floating_point()) {
@@ -322,7 +368,7 @@ double read_number(const Field& f, const Origin& o, const toml::node& n, const c
   } else if (const auto* i = n.as_integer()) {
     v = static_cast<double>(i->get());
   } else {
-    fail_type(f, o, type_name(n.type()) + where);
+    fail_type(f, o, type_name(n.type()) + where + unit_hint(f, n));
   }
   if (!std::isfinite(v))
     throw SceneError(std::string(f.key),
@@ -341,7 +387,7 @@ std::int64_t read_integer(const Field& f, const Origin& o, const toml::node& n) 
       return static_cast<std::int64_t>(v);
     fail_type(f, o, "the non-integral float " + fmt(v));
   }
-  fail_type(f, o, type_name(n.type()));
+  fail_type(f, o, type_name(n.type()) + unit_hint(f, n));
 }
 
 void assign(Scene& s, const Field& f, const Origin& o, const toml::node& n) {
@@ -371,7 +417,7 @@ void assign(Scene& s, const Field& f, const Origin& o, const toml::node& n) {
             where += ']';
             const toml::node& e = *arr->get(i);
             const Origin eo = o.source.empty() ? o : origin_of(o.source, e.source());
-            if (!e.is_number()) fail_type(f, eo, type_name(e.type()) + " at " + where);
+            if (!e.is_number()) fail_type(f, eo, type_name(e.type()) + " at " + where + unit_hint(f, e));
             v.push_back(read_number(f, eo, e, where.c_str()));
           }
           get(s) = std::move(v);
@@ -675,6 +721,10 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw SceneError("", "cannot read the scene file " + file.string());
+  // a named but empty file is a mistake (a truncated copy?), not a wish for the defaults
+  if (text.str().find_first_not_of(" \t\r\n") == std::string::npos)
+    throw SceneError("", file.string() + ": the scene file is empty; give its keys, or name no scene "
+                                         "file for the built-in default (the paper's alpha = 5 test)");
   return parse_scene(text.str(), file.string(), overrides);
 }
 

@@ -24,6 +24,10 @@ foreach(src ${MDEM_TESTS})
   elseif(name MATCHES "^test_app")
     if(MDEM_WITH_VTK)
       mdem_test(${name} mdem_app)
+      # the end-to-end tests run the mdem binary as a child process
+      target_compile_definitions(${name} PRIVATE MDEM_BINARY="$<TARGET_FILE:mdem>"
+                                                 MDEM_TEST_CACHE="${CMAKE_BINARY_DIR}/test-cache")
+      add_dependencies(${name} mdem)
     endif()
   else()
     mdem_test(${name} mdem_kernels)

@@ -1,6 +1,8 @@
 #include "mdem/viz/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <stdio_ext.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -131,10 +133,19 @@ AppendFile& AppendFile::operator=(AppendFile&& other) noexcept {
 
 void AppendFile::write_raw(std::string_view text) {
   if (file_ == nullptr) throw std::runtime_error("writing '" + path_.string() + "': the file is closed");
+  // every earlier write was flushed: the file's size is where this one starts
+  struct stat st {};
+  const bool sized = ::fstat(::fileno(file_), &st) == 0;
+  // a failed write (disk full) leaves the file as it was: no partial line at its end
+  auto undo = [&](const char* what, int err) {
+    __fpurge(file_);
+    std::clearerr(file_);
+    if (sized) (void)::ftruncate(::fileno(file_), st.st_size);
+    fail(what, path_, err);
+  };
   errno = 0;
-  if (std::fwrite(text.data(), 1, text.size(), file_) != text.size())
-    fail("cannot write", path_, errno != 0 ? errno : EIO);
-  if (std::fflush(file_) != 0) fail("cannot flush", path_, errno);
+  if (std::fwrite(text.data(), 1, text.size(), file_) != text.size()) undo("cannot write", errno != 0 ? errno : EIO);
+  if (std::fflush(file_) != 0) undo("cannot write", errno != 0 ? errno : EIO);
   if (fsync_each_line_ && ::fsync(::fileno(file_)) != 0) fail("cannot fsync", path_, errno);
 }
 

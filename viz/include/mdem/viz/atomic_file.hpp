@@ -44,7 +44,8 @@ class AppendFile {
   AppendFile(const AppendFile&) = delete;
   AppendFile& operator=(const AppendFile&) = delete;
 
-  /// Writes `line` followed by '\n' (the line must not contain a newline) and flushes.
+  /// Writes `line` followed by '\n' (the line must not contain a newline) and flushes. A write
+  /// that fails (a full disk) throws and leaves the file as it was before it, without a partial line.
   void write_line(std::string_view line);
   /// Writes `text` as is (may hold several complete lines) and flushes.
   void write(std::string_view text);
