@@ -33,3 +33,9 @@ foreach(src ${MDEM_TESTS})
     mdem_test(${name} mdem_kernels)
   endif()
 endforeach()
+
+# GCC 12 with the sanitizers at -O3 warns of a maybe-uninitialized std::function inside
+# libstdc++'s <regex> (test_scene.cpp uses std::regex); a false positive in the system headers.
+if(MDEM_SANITIZE AND TARGET test_scene AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(test_scene.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+endif()
