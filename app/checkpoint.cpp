@@ -1,5 +1,7 @@
 #include "checkpoint.hpp"
 
+#include "mdem/health.hpp"
+
 #include <csignal>
 #include <cmath>
 #include <cstdio>
@@ -42,38 +44,8 @@ int interrupt_signal() { return g_signal; }
 void request_interrupt(int sig) { g_signal = sig; }
 
 std::string find_non_finite(const System& sys) {
-  const Particles& p = sys.particles;
-  // positions first, then velocities, then forces: a blow-up shows in a force, then in a
-  // velocity, then in a position, and spreads to the neighbours' forces at the next cycle, so
-  // the most advanced quantity points at where it started
-  const std::pair<const char*, const aligned_vector<double>*> arrays[] = {
-      {"x", &p.x},   {"y", &p.y},   {"vx", &p.vx}, {"vy", &p.vy},
-      {"omega", &p.omega}, {"fx", &p.fx}, {"fy", &p.fy}, {"torque", &p.torque}};
-  std::string first;
-  std::size_t bad = 0;
-  for (const auto& [name, a] : arrays) {
-    std::size_t at = p.size();
-    for (std::size_t k = 0; k < p.size() && k < a->size(); ++k)
-      if (!std::isfinite((*a)[k]) && (at == p.size() || p.id[k] < p.id[at])) at = k;
-    if (at < p.size() && first.empty())
-      first = "disc " + std::to_string(p.id[at]) + ": " + name + " = " + number((*a)[at]);
-  }
-  if (!first.empty()) {
-    for (std::size_t k = 0; k < p.size(); ++k) {
-      bool ok = true;
-      for (const auto& [name, a] : arrays) ok = ok && (k >= a->size() || std::isfinite((*a)[k]));
-      bad += ok ? 0 : 1;
-    }
-    if (bad > 1) first += " (" + std::to_string(bad) + " discs hold non-finite values)";
-    return first;
-  }
-  for (std::size_t w = 0; w < sys.walls.size(); ++w) {
-    const Wall& wl = sys.walls[w].wall;
-    const std::pair<const char*, double> q[] = {{"px", wl.px}, {"py", wl.py}, {"vx", wl.vx}, {"vy", wl.vy}};
-    for (const auto& [name, v] : q)
-      if (!std::isfinite(v)) return "wall " + std::to_string(w) + ": " + name + " = " + number(v);
-  }
-  return {};
+  const NonFinite bad = first_non_finite(sys);
+  return bad ? bad.message() : std::string();
 }
 
 void check_finite(const System& sys, const std::string& phase, const std::string& where) {

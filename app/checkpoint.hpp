@@ -45,10 +45,9 @@ class NonFiniteError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// "" when every position, velocity, force and torque of the discs and every wall position and
-/// velocity is finite; otherwise what is not, e.g. "disc 17: vx = nan (3 discs hold non-finite
-/// values)": the first quantity in the order x, y, vx, vy, omega, fx, fy, torque that is not
-/// finite somewhere, at the lowest disc id where it is not.
+/// "" when every value of the system is finite (its discs' state and forces, the contact
+/// histories and forces, the walls, the membranes); otherwise what is not, as
+/// first_non_finite(sys).message() (mdem/health.hpp) words it, e.g. "disc 17: vx = nan".
 std::string find_non_finite(const System& sys);
 
 /// Throws NonFiniteError "<phase>: disc 17: vx = nan at cycle 1234<where>" if find_non_finite

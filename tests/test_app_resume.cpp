@@ -236,7 +236,8 @@ TEST(Resume, NonFiniteValueStopsTheRunNamingDiscCycleAndQuantityAndKeepsTheLastG
     const std::string quantity = q.quantity;
     opt.after_cycle = [&](System& sys, std::int64_t c) {
       if (c != 3600) return;  // 3600 cycles done: the check of cycle 3600 (a history row) finds it
-      const std::uint32_t k = sys.particles.index_of[17];
+      // disc 0: the lowest id, reported first even once the NaN has spread to its neighbours' forces
+      const std::uint32_t k = sys.particles.index_of[0];
       (quantity == "vx" ? sys.particles.vx : sys.particles.x)[k] = q.value;
     };
     std::string what;
@@ -245,7 +246,7 @@ TEST(Resume, NonFiniteValueStopsTheRunNamingDiscCycleAndQuantityAndKeepsTheLastG
     } catch (const NonFiniteError& e) {
       what = e.what();
     }
-    EXPECT_EQ(what.rfind(std::string("compress: disc 17: ") + q.text, 0), 0u) << what;
+    EXPECT_EQ(what.rfind(std::string("compress: disc 0: ") + q.text + " at cycle ", 0), 0u) << what;
     EXPECT_NE(what.find(" at cycle "), std::string::npos) << what;
     EXPECT_NE(what.find("(compression cycle 3600"), std::string::npos) << what;
     EXPECT_NE(what.find("the last good checkpoint (compression cycle 3000) is kept: " +
@@ -373,21 +374,19 @@ TEST(Checkpoint, SceneChangesNameEveryChangedKeyButTheThreadCount) {
             "contact.alpha = 1.0 (the checkpoint's run: 5.0); specimen.file = \"a # b.csv\" (the checkpoint's run: \"\")");
 }
 
-TEST(Checkpoint, FindNonFiniteNamesTheDiscAndTheQuantity) {
+// check_finite: the phase, the first non-finite value (mdem/health.hpp finds it), the cycle.
+TEST(Checkpoint, CheckFiniteNamesThePhaseTheDiscTheQuantityAndTheCycle) {
   System sys;
   for (int k = 0; k < 5; ++k) sys.particles.add(0.01 * k, 0.0, 0.004, 2600);
-  sys.walls = frame_walls(0.1, 0.1, sys.params.specimen, sys.params.specimen);
+  sys.cycle = 1234;
   EXPECT_EQ(find_non_finite(sys), "");
-  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
-  sys.particles.torque[3] = nan;
+  EXPECT_NO_THROW(check_finite(sys, "compress"));
+  sys.particles.torque[sys.particles.index_of[3]] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(find_non_finite(sys), "disc 3: torque = nan");
-  sys.particles.fy[1] = -inf;
-  EXPECT_EQ(find_non_finite(sys), "disc 1: fy = -inf (2 discs hold non-finite values)");
-  sys.particles.omega[4] = inf;  // a velocity comes before a force
-  EXPECT_EQ(find_non_finite(sys), "disc 4: omega = inf (3 discs hold non-finite values)");
-  sys = System{};
-  sys.walls = frame_walls(0.1, 0.1, sys.params.specimen, sys.params.specimen);
-  sys.walls[1].wall.vy = nan;
-  EXPECT_EQ(find_non_finite(sys), "wall 1: vy = nan");
-  EXPECT_THROW(check_finite(sys, "compress"), NonFiniteError);
+  try {
+    check_finite(sys, "compress", " (compression cycle 34)");
+    ADD_FAILURE() << "no error";
+  } catch (const NonFiniteError& e) {
+    EXPECT_EQ(std::string(e.what()), "compress: disc 3: torque = nan at cycle 1234 (compression cycle 34)");
+  }
 }
