@@ -25,6 +25,10 @@ foreach(src ${MDEM_TESTS})
   elseif(name MATCHES "^test_app")
     if(MDEM_WITH_VTK)
       mdem_test(${name} mdem_app)
+      # the end-to-end tests run the mdem binary as a child process
+      target_compile_definitions(${name} PRIVATE MDEM_BINARY="$<TARGET_FILE:mdem>"
+                                                 MDEM_TEST_CACHE="${CMAKE_BINARY_DIR}/test-cache")
+      add_dependencies(${name} mdem)
     endif()
   elseif(name MATCHES "^test_analysis")
     mdem_test(${name} mdem_analysis)
@@ -32,3 +36,9 @@ foreach(src ${MDEM_TESTS})
     mdem_test(${name} mdem_kernels)
   endif()
 endforeach()
+
+# GCC 12 with the sanitizers at -O3 warns of a maybe-uninitialized std::function inside
+# libstdc++'s <regex> (test_scene.cpp uses std::regex); a false positive in the system headers.
+if(MDEM_SANITIZE AND TARGET test_scene AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(test_scene.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+endif()
