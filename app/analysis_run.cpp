@@ -21,7 +21,7 @@ using analysis::Frame;
 
 namespace {
 
-constexpr char frame_magic[9] = "MDEMFRAM";
+constexpr binary::Kind frame_kind{"MDEMFRAM", "frame file"};
 constexpr std::uint32_t frame_version = 1;
 constexpr double deg = 180.0 / std::numbers::pi;
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
@@ -60,13 +60,12 @@ void save_frame(const fs::path& file, const Frame& f) {
   w.vec(f.group);
   w.vec(f.tracer);
   w.vec(f.coordination);
-  binary::write_file(file, frame_magic, frame_version, w.data());
+  binary::write_file(file, frame_kind, frame_version, w.data());
 }
 
 Frame load_frame(const fs::path& file) {
-  const std::string what = "frame file " + file.string();
-  const std::string body = binary::read_file(file, frame_magic, frame_version, what);
-  binary::Reader r(body, what);
+  const std::string body = binary::read_file(file, frame_kind, frame_version);
+  binary::Reader r(body, "frame file " + file.string());
   Frame f;
   f.stage = r.pod<std::int32_t>();
   for (double* v : {&f.cycle, &f.time, &f.eps11, &f.epsv, &f.ratio, &f.sigma11, &f.sigma22}) *v = r.pod<double>();
@@ -81,7 +80,7 @@ Frame load_frame(const fs::path& file) {
                   f.sxy.size(), f.syx.size(), f.syy.size(), f.mx.size(), f.my.size(), f.group.size(),
                   f.tracer.size(), f.coordination.size()})
     if (sz != n) r.fail("inconsistent arrays");
-  if (!r.at_end()) r.fail("trailing data");
+  r.end();
   return f;
 }
 

@@ -1,15 +1,19 @@
-// Versioned, checksummed binary files: an 8-byte magic, a format version, the body length, the
-// body and its FNV-1a 64-bit checksum; written atomically (temp file + rename). The body is built
-// with Writer (plain-old-data values and vectors, this machine's byte order) and read back with
-// Reader, which refuses lengths that run past the end.
+// Versioned, checksummed binary files (state files, checkpoints, analysis frames): an 8-byte
+// magic, a format version, the body length, the body and its FNV-1a 64-bit checksum; written
+// atomically (temp file + fsync + rename), so a reader sees the old file or the whole new one. The
+// body is built with Writer (plain-old-data values and vectors, this machine's byte order) and
+// read back with Reader, which refuses lengths that run past the end.
 #pragma once
 
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <initializer_list>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <type_traits>
+#include <utility>
 
 namespace mdem::binary {
 
@@ -68,6 +72,10 @@ class Reader {
     return s;
   }
   [[nodiscard]] bool at_end() const { return pos_ == d_.size(); }
+  /// Fails unless every byte was read.
+  void end() const {
+    if (!at_end()) fail("unexpected bytes after the end");
+  }
   [[noreturn]] void fail(const std::string& why) const { throw std::runtime_error(what_ + ": " + why); }
 
  private:
@@ -79,14 +87,20 @@ class Reader {
   std::size_t pos_ = 0;
 };
 
-/// Writes magic (8 characters), version, body and checksum to `file` atomically. Throws
-/// std::runtime_error naming the file (cannot create, disk full, cannot rename).
-void write_file(const std::filesystem::path& file, const char (&magic)[9], std::uint32_t version,
-                const std::string& body);
+/// A kind of file: its 8-character magic and what it is called in messages ("state file").
+struct Kind {
+  std::string_view magic;
+  std::string_view name;
+};
 
-/// Reads a file written by write_file and returns its body. Throws std::runtime_error starting
-/// with `what` for a missing, foreign (magic), other-version, truncated or corrupt (checksum) file.
-std::string read_file(const std::filesystem::path& file, const char (&magic)[9], std::uint32_t version,
-                      const std::string& what);
+/// Writes the kind's magic, version, body and checksum to `file` atomically. Throws
+/// std::runtime_error naming the file (cannot create, disk full, cannot rename).
+void write_file(const std::filesystem::path& file, Kind kind, std::uint32_t version, const std::string& body);
+
+/// Reads a file written by write_file and returns its body. Throws std::runtime_error
+/// "<name> <file>: ..." for a missing, foreign (magic; a file of one of the `others` kinds is
+/// named as such), other-version, truncated or corrupt (checksum) file.
+std::string read_file(const std::filesystem::path& file, Kind kind, std::uint32_t version,
+                      std::initializer_list<Kind> others = {});
 
 }  // namespace mdem::binary

@@ -24,6 +24,10 @@ int main(int argc, char** argv) {
   auto* scene_opt = run->add_option("scene", scene_file, "Scene file (TOML); none: the built-in default scene");
   auto* out_opt = run->add_option("--out,-o", out, "Run folder to write")->capture_default_str();
   auto* set_opt = run->add_option("--set,-s", sets, "Override a scene value, KEY=VALUE (TOML value), repeatable");
+  std::string preset;
+  auto* preset_opt = run->add_option("--preset", preset,
+                                     "paper (default) | fast: 1e5 compression cycles, errors within the "
+                                     "seed-to-seed noise (docs/accuracy.md); --set still applies after it");
   run->add_option("--threads,-t", threads, "OpenMP threads (default: run.threads, 0 = all cores)");
   auto* force_opt = run->add_flag("--force,-f", opt.force, "Replace an existing run folder");
   run->add_option("--resume,-r", resume,
@@ -32,6 +36,7 @@ int main(int argc, char** argv) {
       ->excludes(out_opt)
       ->excludes(set_opt)
       ->excludes(force_opt)
+      ->excludes(preset_opt)
       ->type_name("DIR");
   run->add_flag("--progress", progress, "Progress line on stderr even when it is not a terminal");
   run->add_flag("--quiet,-q", quiet, "No progress line");
@@ -70,6 +75,10 @@ int main(int argc, char** argv) {
       const mdem::Scene s = mdem::load_scene(dir / "scene.toml", analyse_sets);
       mdem::analyse_run(dir, s.analysis, [](const std::string& line) { std::cout << line << '\n'; });
       return 0;
+    }
+    if (!preset.empty()) {
+      std::vector<std::string> p = mdem::preset_overrides(preset);
+      sets.insert(sets.begin(), p.begin(), p.end());
     }
     if (threads >= 0) sets.push_back("run.threads=" + std::to_string(threads));
     if (!resume.empty()) {

@@ -557,6 +557,15 @@ double solid_fraction(const Scene& s) {
   return disc_area / (sp.width * sp.height);
 }
 
+std::vector<std::string> preset_overrides(const std::string& name) {
+  if (name == "paper") return {};
+  // 1e5 compression cycles instead of 3e5: every measure of docs/accuracy.md within the spread of
+  // three specimen seeds (peak 0.4 %, residual 0.8 %, epsv 0.06 pp, band 1.7 deg), 0.53x the cycles
+  if (name == "fast") return {"loading.cycles=100000"};
+  throw SceneError("--preset", "--preset " + name + ": unknown preset; the presets are \"paper\" (the default) and "
+                                                    "\"fast\" (loading.cycles = 1e5, see docs/accuracy.md)");
+}
+
 void validate(const Scene& s) {
   // Every float finite (a Scene built in code may hold NaN; the parser rejects it earlier).
   Scene copy = s;

@@ -156,6 +156,11 @@ Scene parse_scene(const std::string& toml_text, const std::string& source_name,
 /// Reads and parses a scene file (an empty path: the defaults).
 Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 
+/// The overrides of a named preset ("paper": none; "fast": loading.cycles = 1e5, whose errors on
+/// the alpha = 5 test are within the noise of three specimen seeds, docs/accuracy.md). Throws
+/// SceneError naming the presets for an unknown name.
+std::vector<std::string> preset_overrides(const std::string& name);
+
 /// Throws SceneError if a value is out of range or inconsistent.
 void validate(const Scene& s);
 

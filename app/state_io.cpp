@@ -9,89 +9,21 @@
 #include <type_traits>
 #include <vector>
 
-#include "mdem/viz/atomic_file.hpp"
+#include "binary_io.hpp"
 
 namespace mdem {
 
 namespace {
 
-constexpr char magic[8] = {'M', 'D', 'E', 'M', 'S', 'T', 'A', 'T'};
+using binary::Reader;
+using binary::Writer;
+using binary::fnv1a;
+
+constexpr binary::Kind state_kind{"MDEMSTAT", "state file"};
 constexpr std::uint32_t format_version = 1;
-constexpr char checkpoint_magic[8] = {'M', 'D', 'E', 'M', 'C', 'K', 'P', 'T'};
+constexpr binary::Kind checkpoint_kind{"MDEMCKPT", "checkpoint"};
 constexpr std::uint32_t checkpoint_version = 1;
 
-std::uint64_t fnv1a(const char* data, std::size_t n, std::uint64_t h = 0xcbf29ce484222325ULL) {
-  for (std::size_t k = 0; k < n; ++k) {
-    h ^= static_cast<unsigned char>(data[k]);
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
-
-class Writer {
- public:
-  template <class T>
-  void pod(const T& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    buf_.append(reinterpret_cast<const char*>(&v), sizeof(T));
-  }
-  template <class V>
-  void vec(const V& v) {
-    pod<std::uint64_t>(v.size());
-    if (!v.empty()) buf_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(v[0]));
-  }
-  void str(const std::string& s) { vec(s); }
-  [[nodiscard]] const std::string& data() const { return buf_; }
-
- private:
-  std::string buf_;
-};
-
-class Reader {
- public:
-  Reader(const std::string& d, const std::string& what) : d_(d), what_(what) {}
-  template <class T>
-  T pod() {
-    T v;
-    need(sizeof(T));
-    std::memcpy(&v, d_.data() + pos_, sizeof(T));
-    pos_ += sizeof(T);
-    return v;
-  }
-  template <class V>
-  void vec(V& v) {
-    const auto n = pod<std::uint64_t>();
-    if (n > (d_.size() - pos_) / sizeof(typename V::value_type)) fail("a length runs past the end");
-    v.resize(n);
-    if (n) {
-      std::memcpy(v.data(), d_.data() + pos_, n * sizeof(typename V::value_type));
-      pos_ += n * sizeof(typename V::value_type);
-    }
-  }
-  std::string str() {
-    std::string s;
-    vec(s);
-    return s;
-  }
-  /// Fails unless every byte was read.
-  void end() const {
-    if (pos_ != d_.size()) fail("unexpected bytes after the end");
-  }
-  [[noreturn]] void fail(const std::string& why) const {
-    throw std::runtime_error("state file " + what_ + ": " + why);
-  }
-
- private:
-  void need(std::size_t n) const {
-    if (d_.size() - pos_ < n) fail("truncated");
-  }
-  const std::string& d_;
-  std::string what_;
-  std::size_t pos_ = 0;
-};
-
-// The struct's bytes as read back by pod<ContactParams>(), with its padding zeroed (copying the
-// struct whole would write whatever the padding holds: the same state, different files).
 void put_law(Writer& w, const ContactParams& c) {
   static_assert(std::is_standard_layout_v<ContactParams>);
   struct Bytes {
@@ -147,57 +79,6 @@ void write_meta(Writer& w, const StateMeta& meta) {
     w.str(k);
     w.pod(v);
   }
-}
-
-/// magic, version, body length, body, checksum of the body: written atomically (temp file +
-/// fsync + rename), so a reader sees the old file or the whole new one.
-void seal(const std::filesystem::path& file, const char (&kind)[8], std::uint32_t version,
-          const std::string& body) {
-  const std::uint64_t sum = fnv1a(body.data(), body.size());
-  const std::uint64_t n = body.size();
-  std::string all;
-  all.reserve(sizeof kind + sizeof version + sizeof n + body.size() + sizeof sum);
-  all.append(kind, sizeof kind);
-  all.append(reinterpret_cast<const char*>(&version), sizeof version);
-  all.append(reinterpret_cast<const char*>(&n), sizeof n);
-  all.append(body);
-  all.append(reinterpret_cast<const char*>(&sum), sizeof sum);
-  viz::write_text_atomic(file, all);
-}
-
-/// The body of a file written by seal(), after checking the magic, version, length and checksum.
-std::string unseal(const std::filesystem::path& file, const char (&kind)[8], std::uint32_t want,
-                   const char* what) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw std::runtime_error(std::string(what) + " " + file.string() + ": cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string all = ss.str();
-  const std::string name = std::string(what) + " " + file.string();
-  const std::size_t head = sizeof kind + sizeof want + sizeof(std::uint64_t);
-  if (all.size() < head + sizeof(std::uint64_t) || std::memcmp(all.data(), kind, sizeof kind) != 0) {
-    const bool want_state = std::memcmp(kind, magic, sizeof kind) == 0;
-    const bool other = all.size() >= sizeof kind &&
-                       std::memcmp(all.data(), want_state ? checkpoint_magic : magic, sizeof kind) == 0;
-    throw std::runtime_error(name + (other ? (want_state ? ": a checkpoint, not a state file"
-                                                         : ": a state file, not a checkpoint")
-                                           : std::string(": not an mdem ") + what));
-  }
-  std::uint32_t version;
-  std::memcpy(&version, all.data() + sizeof kind, sizeof version);
-  if (version != want)
-    throw std::runtime_error(name + ": format version " + std::to_string(version) +
-                             ", this mdem reads version " + std::to_string(want));
-  std::uint64_t n;
-  std::memcpy(&n, all.data() + sizeof kind + sizeof version, sizeof n);
-  if (all.size() - head - sizeof(std::uint64_t) != n)
-    throw std::runtime_error(name + ": truncated or padded");
-  std::string body = all.substr(head, n);
-  std::uint64_t sum;
-  std::memcpy(&sum, all.data() + head + n, sizeof sum);
-  if (sum != fnv1a(body.data(), body.size()))
-    throw std::runtime_error(name + ": checksum mismatch (corrupt file)");
-  return body;
 }
 
 void read_system(Reader& r, System& sys) {
@@ -267,12 +148,12 @@ void save_state(const std::filesystem::path& file, const System& sys, const Stat
   Writer w;
   write_system(w, sys);
   write_meta(w, meta);
-  seal(file, magic, format_version, w.data());
+  binary::write_file(file, state_kind, format_version, w.data());
 }
 
 StateMeta load_state(const std::filesystem::path& file, System& sys) {
-  const std::string body = unseal(file, magic, format_version, "state file");
-  Reader r(body, file.string());
+  const std::string body = binary::read_file(file, state_kind, format_version, {checkpoint_kind});
+  Reader r(body, "state file " + file.string());
   read_system(r, sys);
   StateMeta meta = read_meta(r);
   sys.invalidate();
@@ -294,12 +175,12 @@ void save_checkpoint(const std::filesystem::path& file, const System& sys, const
     w.str(k);
     w.str(v);
   }
-  seal(file, checkpoint_magic, checkpoint_version, w.data());
+  binary::write_file(file, checkpoint_kind, checkpoint_version, w.data());
 }
 
 Checkpoint load_checkpoint(const std::filesystem::path& file, System& sys) {
-  const std::string body = unseal(file, checkpoint_magic, checkpoint_version, "checkpoint");
-  Reader r(body, file.string());
+  const std::string body = binary::read_file(file, checkpoint_kind, checkpoint_version, {state_kind});
+  Reader r(body, "state file " + file.string());
   read_system(r, sys);
   ContactList& cl = sys.contacts;
   r.vec(cl.i); r.vec(cl.j);

@@ -829,5 +829,20 @@ TEST(Scene, FuzzedScenesGiveASceneOrASceneError) {
   std::cout << "fuzz: " << valid << " valid scenes, " << errors << " SceneErrors\n";
 }
 
+TEST(ScenePreset, FastSetsTheCompressionCyclesAndUnknownPresetsAreNamed) {
+  const Scene fast = parse_scene("", "defaults", preset_overrides("fast"));
+  EXPECT_EQ(fast.loading.cycles, 100000);
+  Scene expected;
+  expected.loading.cycles = 100000;
+  EXPECT_EQ(fast, expected);  // nothing else changes
+  EXPECT_TRUE(preset_overrides("paper").empty());
+  try {
+    preset_overrides("quick");
+    FAIL() << "an unknown preset must throw";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("\"fast\""), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace mdem
