@@ -205,30 +205,11 @@ TEST(BandDetection, ObservationBandNumbering) {
   EXPECT_EQ(analysis::band_index(0.01, 0.0, 8), 0);
 }
 
-// The square lattice of test_stress: n x n equal discs, every pair and wall overlapping by delta,
-// in static equilibrium.
-System square_lattice(int n, double r, double delta) {
-  System s;
-  const double sp = 2.0 * r - delta;
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) s.particles.add(0.01 + i * sp, 0.02 + j * sp, r, 2600.0);
-  const double d = r - delta;
-  const double x0 = 0.01 - d, x1 = 0.01 + (n - 1) * sp + d, y0 = 0.02 - d, y1 = 0.02 + (n - 1) * sp + d;
-  ContactParams wl = test::table1(0.0);
-  for (const auto& w : {Wall{0, y0, 0, 1}, Wall{0, y1, 0, -1}, Wall{x0, 0, 1, 0}, Wall{x1, 0, -1, 0}}) {
-    WallSpec ws;
-    ws.wall = w;
-    ws.law = wl;
-    s.walls.push_back(ws);
-  }
-  s.params.specimen = test::table1(1.0);
-  return s;
-}
 
 TEST(BandStress, OneBandOverAUniformSpecimenGivesTheGlobalStress) {
   const int n = 12;
   const double r = 5e-3, delta = 1e-5, kn = 1e8;
-  System s = square_lattice(n, r, delta);
+  System s = test::square_lattice(n, r, delta);
   s.compute_forces();
   const Frame f = analysis::capture_frame(s);
   const std::vector<double> areas = analysis::cell_areas(f);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "mdem/contact_law.hpp"
+#include "mdem/health.hpp"
 #include "mdem/integrate.hpp"
 #include "mdem/system.hpp"
 #include "packing_support.hpp"
@@ -35,23 +36,7 @@ void undamped(System& s) {
   for (WallSpec& w : s.walls) no_damping(w.law);
 }
 
-// Elastic energy (J per m) of every touching contact at the current positions and histories
-// (call after compute_forces).
-double elastic_energy(const System& s) {
-  const Particles& p = s.particles;
-  const ContactList& cl = s.contacts;
-  double e = 0.0;
-  for (std::size_t c = 0; c < cl.size(); ++c) {
-    if (!(cl.state[c] & ContactState::touching)) continue;
-    const std::uint32_t a = cl.i[c], b = cl.j[c];
-    const double delta = p.radius[a] + p.radius[b] - std::hypot(p.x[b] - p.x[a], p.y[b] - p.y[a]);
-    const ContactParams& law = c < cl.n_specimen ? s.params.specimen : s.params.boundary;
-    e += contact_elastic_energy(law, delta, ContactHistory{cl.u_s[c], cl.theta_r[c]});
-  }
-  for (const auto& w : s.wall_contacts.entries)
-    if (w.result.touching) e += contact_elastic_energy(s.walls[w.wall].law, w.delta, w.history);
-  return e;
-}
+// Elastic energy (J per m): health.hpp's elastic_energy (contacts, walls and membrane links).
 
 // One cycle, returning the leapfrog's energy at x^n: the elastic energy at x^n plus the kinetic
 // energy in the form (1/2) m v^{n-1/2} . v^{n+1/2}, which the scheme conserves exactly for linear

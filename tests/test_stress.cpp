@@ -42,34 +42,11 @@ Eigen::Matrix2d wall_sum(const System& s) {
   return m;
 }
 
-// A square lattice of n x n equal discs, spacing s = 2r - delta, every neighbour pair and the
-// four walls overlapping by delta: every contact carries k_n delta and every disc is in
-// equilibrium. Each disc sums four contacts at arm a = s/2 (walls too: their overlap is delta),
-// S_p = 2 a k_n delta (e_x e_x + e_y e_y) = s k_n delta I; over n^2 discs in V = (n s)^2 the
-// stress is k_n delta/s I, isotropic, compression positive.
-System square_lattice(int n, double r, double delta) {
-  System s;
-  const double sp = 2.0 * r - delta;
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) s.particles.add(0.01 + i * sp, 0.02 + j * sp, r, 2600.0);
-  const double d = r - delta;  // centre to wall
-  const double x0 = 0.01 - d, x1 = 0.01 + (n - 1) * sp + d, y0 = 0.02 - d, y1 = 0.02 + (n - 1) * sp + d;
-  ContactParams wl = test::table1(0.0);
-  wl.mu = 0.36;
-  for (const auto& w : {Wall{0, y0, 0, 1}, Wall{0, y1, 0, -1}, Wall{x0, 0, 1, 0}, Wall{x1, 0, -1, 0}}) {
-    WallSpec ws;
-    ws.wall = w;
-    ws.law = wl;
-    s.walls.push_back(ws);
-  }
-  s.params.specimen = test::table1(1.0);
-  return s;
-}
 
 TEST(StressLattice, CompressedSquareLatticeAnalyticAndWallStress) {
   const int n = 10;
   const double r = 5e-3, delta = 1e-5, kn = 1e8;
-  System s = square_lattice(n, r, delta);
+  System s = test::square_lattice(n, r, delta);
   s.compute_forces();
   const Particles& p = s.particles;
   // overlaps are recovered from positions of ~0.1 m: force rounding k_n 4 eps 0.1 m
