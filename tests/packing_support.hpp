@@ -13,6 +13,7 @@
 #include <tuple>
 #include <vector>
 
+#include "mdem/health.hpp"
 #include "mdem/system.hpp"
 
 namespace mdem::test {
@@ -131,6 +132,27 @@ inline System square_lattice(int n, double r, double delta) {
   }
   s.params.specimen = table1(1.0);
   return s;
+}
+
+/// One cycle, returning the leapfrog's conserved energy at x^n: elastic energy at x^n (health.hpp)
+/// plus (1/2) m v^{n-1/2} . v^{n+1/2}, exact for linear springs; the plain half-step kinetic energy
+/// would oscillate by O(w dt) around it.
+struct Energy {
+  double total, kinetic, elastic;
+};
+inline Energy step_with_energy(System& s) {
+  s.compute_forces();
+  const double elastic = elastic_energy(s);
+  const Particles& p = s.particles;
+  const std::vector<double> vx(p.vx.begin(), p.vx.end()), vy(p.vy.begin(), p.vy.end()),
+      w(p.omega.begin(), p.omega.end());
+  s.integrate();
+  double kinetic = 0.0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (p.inv_mass[k] > 0) kinetic += 0.5 * (vx[k] * p.vx[k] + vy[k] * p.vy[k]) / p.inv_mass[k];
+    if (p.inv_inertia[k] > 0) kinetic += 0.5 * w[k] * p.omega[k] / p.inv_inertia[k];
+  }
+  return {kinetic + elastic, kinetic, elastic};
 }
 
 inline bool same_bits(double a, double b) {

@@ -42,23 +42,9 @@ void undamped(System& s) {
 // energy in the form (1/2) m v^{n-1/2} . v^{n+1/2}, which the scheme conserves exactly for linear
 // springs (x_{n+1} - 2 x_n + x_{n-1} = -h^2 w^2 x_n keeps v_{n+1/2}^2 + w^2 x_n x_{n+1}). The
 // plain half-step kinetic energy would oscillate by O(w dt) around it.
-struct Energy {
-  double total, kinetic, elastic;
-};
-Energy step_with_energy(System& s) {
-  s.compute_forces();
-  const double elastic = elastic_energy(s);
-  const Particles& p = s.particles;
-  const std::vector<double> vx(p.vx.begin(), p.vx.end()), vy(p.vy.begin(), p.vy.end()),
-      w(p.omega.begin(), p.omega.end());
-  s.integrate();
-  double kinetic = 0.0;
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    if (p.inv_mass[k] > 0) kinetic += 0.5 * (vx[k] * p.vx[k] + vy[k] * p.vy[k]) / p.inv_mass[k];
-    if (p.inv_inertia[k] > 0) kinetic += 0.5 * w[k] * p.omega[k] / p.inv_inertia[k];
-  }
-  return {kinetic + elastic, kinetic, elastic};
-}
+// step_with_energy: packing_support.hpp
+using test::Energy;
+using test::step_with_energy;
 
 std::size_t count_state(const System& s, std::uint8_t bit) {
   std::size_t n = 0;

@@ -55,22 +55,8 @@ double spring_only_bound(const ContactParams& c, const Particles& p, bool rollin
   return critical_time_step(undamped(c), p, rolling);
 }
 
-// The leapfrog's energy at x^n: elastic at x^n plus (1/2) m v^{n-1/2} . v^{n+1/2}, which the scheme
-// conserves exactly for linear springs (the half-step kinetic energy alone oscillates by O(w dt)).
-double step_with_energy(System& s) {
-  s.compute_forces();
-  const double elastic = elastic_energy(s);
-  const Particles& p = s.particles;
-  const std::vector<double> vx(p.vx.begin(), p.vx.end()), vy(p.vy.begin(), p.vy.end()),
-      w(p.omega.begin(), p.omega.end());
-  s.integrate();
-  double kinetic = 0.0;
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    if (p.inv_mass[k] > 0) kinetic += 0.5 * (vx[k] * p.vx[k] + vy[k] * p.vy[k]) / p.inv_mass[k];
-    if (p.inv_inertia[k] > 0) kinetic += 0.5 * w[k] * p.omega[k] / p.inv_inertia[k];
-  }
-  return kinetic + elastic;
-}
+// The leapfrog's energy at x^n (elastic at x^n plus (1/2) m v^{n-1/2} . v^{n+1/2}): packing_support.hpp
+double step_with_energy(System& s) { return test::step_with_energy(s).total; }
 
 std::size_t touching(const System& s) { return s.contacts.touching_count(0, s.contacts.size()); }
 
