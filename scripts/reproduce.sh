@@ -10,6 +10,14 @@ cd "$(dirname "$0")/.."
 runs=${1:-runs}
 figures=${FIGURES_DIR:-docs/figures}
 scripts/setup.sh
+# the figures: Debian's matplotlib and numpy (python3-vtk9 comes with libvtk9-dev)
+for p in python3-matplotlib python3-numpy python3-vtk9; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    if [ "$(id -u)" -ne 0 ]; then sudo=sudo; else sudo=; fi
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "$p" >/dev/null
+  fi
+done
 mkdir -p "$runs" "$figures"
 # the reference assembly first (alpha = 5 prepares and caches it; the others reuse it)
 build/app/mdem run scenes/biaxial_alpha5.toml --out "$runs/alpha5" --force
