@@ -185,7 +185,9 @@ AnalysisResult analyse_run(const fs::path& dir, const Scene::Analysis& opt,
       const std::size_t pk = previous_stage(frames, k);
       const Frame& prev = frames[pk];
       const analysis::StrainField inc = analysis::local_strain(prev, f, res.neighbour_radius);
-      const analysis::StrainField cum = analysis::local_strain(first, f, res.neighbour_radius);
+      // from the first stage (the final stage's is the band search field, already computed)
+      const analysis::StrainField cum =
+          k == stage_frames.back() ? total : analysis::local_strain(first, f, res.neighbour_radius);
       const auto bs = analysis::band_stresses(f, areas[k], band, nb, L, res.d50);
 
       std::vector<double> rot_deg(n), drot(n), drot_deg(n), sx(n), sxy(n), syx(n), sy(n);

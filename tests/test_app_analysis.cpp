@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "analysis_run.hpp"
+#include "app_support.hpp"
 #include "biaxial_run.hpp"
 #include "mdem/viz/csv.hpp"
 #include "mdem/viz/vtu.hpp"
@@ -19,10 +20,7 @@ using namespace mdem;
 
 namespace {
 
-fs::path source_dir() {
-  const char* s = std::getenv("MDEM_SOURCE_DIR");
-  return s ? fs::path(s) : fs::path(MDEM_SOURCE_DIR_FALLBACK);
-}
+using test::source_dir;
 
 const viz::ArraySummary& array(const viz::VtuSummary& v, const std::string& name) {
   const viz::ArraySummary* a = viz::VtuSummary::find(v.point_data, name);

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "app_support.hpp"
 #include "biaxial_run.hpp"
 #include "mdem/biaxial.hpp"
 #include "mdem/threading.hpp"
@@ -21,24 +22,9 @@ using namespace mdem;
 
 namespace {
 
-fs::path source_dir() {
-  const char* s = std::getenv("MDEM_SOURCE_DIR");
-  return s ? fs::path(s) : fs::path(MDEM_SOURCE_DIR_FALLBACK);
-}
-
-std::string slurp(const fs::path& f) {
-  std::ifstream in(f, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("mdem_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using test::fresh_dir;
+using test::slurp;
+using test::source_dir;
 
 Scene small_scene(const std::vector<std::string>& extra = {}) {
   std::vector<std::string> sets = {"output.record_every=200"};
