@@ -66,6 +66,39 @@ void floor_contacts(const ContactList& cl, const Particles& s, double* __restric
   }
 }
 
+// (f) Floor, contact part with the disc state packed per disc into one 64-byte record (x, y, vx,
+// vy, omega, radius, inv_mass, pad): one cache line per disc instead of one per array.
+struct alignas(64) DiscRecord {
+  double x, y, vx, vy, w, r, im, pad;
+};
+void pack_records(const Particles& s, DiscRecord* __restrict rec) {
+  const auto n = static_cast<std::ptrdiff_t>(s.size());
+#pragma omp parallel for simd schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k)
+    rec[k] = DiscRecord{s.x[k], s.y[k], s.vx[k], s.vy[k], s.omega[k], s.radius[k], s.inv_mass[k], 0.0};
+}
+void floor_contacts_records(const ContactList& cl, const DiscRecord* __restrict rec,
+                            double* __restrict out, bool vector) {
+  const auto n = static_cast<std::ptrdiff_t>(cl.size());
+  const std::uint32_t* __restrict ci = cl.i.data();
+  const std::uint32_t* __restrict cj = cl.j.data();
+  if (vector) {
+#pragma omp parallel for simd schedule(static)
+    for (std::ptrdiff_t c = 0; c < n; ++c) {
+      const DiscRecord& a = rec[ci[c]];
+      const DiscRecord& b = rec[cj[c]];
+      out[c] = (b.x - a.x) + (b.y - a.y) + (b.vx - a.vx) + (b.vy - a.vy) + (b.w + a.w) + (b.r + a.r);
+    }
+  } else {
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t c = 0; c < n; ++c) {
+      const DiscRecord& a = rec[ci[c]];
+      const DiscRecord& b = rec[cj[c]];
+      out[c] = (b.x - a.x) + (b.y - a.y) + (b.vx - a.vx) + (b.vy - a.vy) + (b.w + a.w) + (b.r + a.r);
+    }
+  }
+}
+
 // (f) Floor, disc part: the CSR gather of one double per entry, signed by the side of the disc.
 void floor_gather(const ContactList& cl, const double* __restrict val, double* __restrict out,
                   std::size_t np) {
@@ -92,7 +125,13 @@ void BM_gather_floor(benchmark::State& state) {
   const ContactList& cl = prep->contacts;
   const Particles& s = prep->particles;
   aligned_vector<double> per_contact(cl.size(), 1.0), per_disc(s.size(), 0.0);
+  std::vector<DiscRecord, AlignedAllocator<DiscRecord>> rec(s.size());
+  pack_records(s, rec.data());
   for (auto _ : state) {
+    if (part == 3 || part == 4) {
+      floor_contacts_records(cl, rec.data(), per_contact.data(), part == 3);
+      continue;
+    }
     if (part != 1) floor_contacts(cl, s, per_contact.data());
     if (part != 0) floor_gather(cl, per_contact.data(), per_disc.data(), s.size());
     benchmark::DoNotOptimize(per_contact.data());
@@ -103,7 +142,7 @@ void BM_gather_floor(benchmark::State& state) {
 }
 BENCHMARK(BM_gather_floor)
     ->ArgNames({"threads", "part"})
-    ->ArgsProduct({{1, 2}, {0, 1, 2}})
+    ->ArgsProduct({{1, 2}, {0, 1, 2, 3, 4}})
     ->UseRealTime()->Apply(spread_statistics)
     ->Unit(benchmark::kMicrosecond);
 
