@@ -159,26 +159,35 @@ void pair_forces(const ContactParams& p, LawVariant v, const Particles& parts, C
 
 void gather_forces(Particles& parts, const ContactList& cl) {
   const auto np = static_cast<std::ptrdiff_t>(parts.size());
-  const std::uint32_t* start = cl.gather_start.data();
-  const std::uint32_t* entry = cl.gather_entry.data();
-#pragma omp parallel for schedule(static) if (np > parallel_threshold)
-  for (std::ptrdiff_t k = 0; k < np; ++k) {
-    double fx = 0.0, fy = 0.0, tq = 0.0;
-    for (std::uint32_t e = start[k]; e < start[k + 1]; ++e) {
-      const std::uint32_t c = entry[e] >> 1;
-      if (entry[e] & 1u) {
-        fx += cl.fx[c];
-        fy += cl.fy[c];
-        tq += cl.torque_j[c];
-      } else {
-        fx -= cl.fx[c];
-        fy -= cl.fy[c];
-        tq += cl.torque_i[c];
+#pragma omp parallel if (np > parallel_threshold)
+  {
+    const std::uint32_t* __restrict start = cl.gather_start.data();
+    const std::uint32_t* __restrict entry = cl.gather_entry.data();
+    const double* __restrict cfx = cl.fx.data();
+    const double* __restrict cfy = cl.fy.data();
+    const double* __restrict cti = cl.torque_i.data();
+    const double* __restrict ctj = cl.torque_j.data();
+    double* __restrict pfx = parts.fx.data();
+    double* __restrict pfy = parts.fy.data();
+    double* __restrict ptq = parts.torque.data();
+    // the side of the disc as a sign and a select, not a branch (it is unpredictable: half the
+    // entries are each side); x + (-1) v == x - v, so the sums are the same bits
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t k = 0; k < np; ++k) {
+      double fx = 0.0, fy = 0.0, tq = 0.0;
+      const std::uint32_t e1 = start[k + 1];
+      for (std::uint32_t e = start[k]; e < e1; ++e) {
+        const std::uint32_t c = entry[e] >> 1;
+        const bool is_j = (entry[e] & 1u) != 0;
+        const double sign = is_j ? 1.0 : -1.0;
+        fx += sign * cfx[c];
+        fy += sign * cfy[c];
+        tq += is_j ? ctj[c] : cti[c];
       }
+      pfx[k] = fx;
+      pfy[k] = fy;
+      ptq[k] = tq;
     }
-    parts.fx[static_cast<std::size_t>(k)] = fx;
-    parts.fy[static_cast<std::size_t>(k)] = fy;
-    parts.torque[static_cast<std::size_t>(k)] = tq;
   }
 }
 
