@@ -20,47 +20,76 @@ PairClass classify_pair(const Particles& p, std::uint32_t i, std::uint32_t j) {
   return PairClass::boundary;
 }
 
+namespace {
+// The contacts in increasing key order without a comparison sort: a counting sort by the lower id,
+// then an insertion sort by the higher id inside each lower id's bucket (a few contacts each).
+// Keys are unique, so the order is the one std::sort would give.
+void sort_by_key(const aligned_vector<std::uint64_t>& key, std::vector<std::uint32_t>& order) {
+  const std::size_t n = key.size();
+  std::uint32_t max_lo = 0;
+  for (const std::uint64_t k : key) max_lo = std::max(max_lo, static_cast<std::uint32_t>(k >> 32));
+  std::vector<std::uint32_t> start(n ? std::size_t{max_lo} + 2 : 1, 0);
+  for (const std::uint64_t k : key) ++start[(k >> 32) + 1];
+  for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
+  order.resize(n);
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t c = 0; c < n; ++c) order[fill[key[c] >> 32]++] = static_cast<std::uint32_t>(c);
+  for (std::size_t b = 0; b + 1 < start.size(); ++b)
+    for (std::uint32_t u = start[b] + 1; u < start[b + 1]; ++u) {
+      const std::uint32_t c = order[u];
+      std::uint32_t v = u;
+      for (; v > start[b] && key[order[v - 1]] > key[c]; --v) order[v] = order[v - 1];
+      order[v] = c;
+    }
+}
+
+// True if order lists every contact once in strictly increasing key order (distinct keys at
+// in-range indices make it a permutation).
+bool is_key_order(const aligned_vector<std::uint64_t>& key, const std::vector<std::uint32_t>& order) {
+  if (order.size() != key.size()) return false;
+  for (std::size_t u = 0; u < order.size(); ++u) {
+    if (order[u] >= key.size()) return false;
+    if (u > 0 && !(key[order[u - 1]] < key[order[u]])) return false;
+  }
+  return true;
+}
+}  // namespace
+
 void ContactList::rebuild(const Particles& p, const std::vector<PairIndex>& pairs) {
-  // old history, sorted by key
-  std::vector<std::uint32_t> old_order(key.size());
-  std::iota(old_order.begin(), old_order.end(), 0u);
-  std::sort(old_order.begin(), old_order.end(),
-            [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
-  const auto old_key = key;
-  const auto old_us = u_s;
-  const auto old_tr = theta_r;
+  // the old pairs in key order (key_order is kept by rebuild_gather; the keys have not changed
+  // since, only the history has)
+  const aligned_vector<std::uint64_t> old_key = std::move(key);
+  const aligned_vector<double> old_us = std::move(u_s), old_tr = std::move(theta_r);
+  std::vector<std::uint32_t> old_order = std::move(key_order);
+  if (!is_key_order(old_key, old_order)) sort_by_key(old_key, old_order);  // keys set directly
 
   // new pairs: specimen class first, then boundary class, each in candidate order
-  std::vector<PairIndex> spec, bound;
-  spec.reserve(pairs.size());
-  for (const auto& pr : pairs) {
-    switch (classify_pair(p, pr.i, pr.j)) {
-      case PairClass::specimen: spec.push_back(pr); break;
-      case PairClass::boundary: bound.push_back(pr); break;
-      case PairClass::excluded: break;
-    }
+  std::size_t n_spec = 0, n = 0;
+  std::vector<PairClass> cls(pairs.size());
+  for (std::size_t q = 0; q < pairs.size(); ++q) {
+    cls[q] = classify_pair(p, pairs[q].i, pairs[q].j);
+    n_spec += cls[q] == PairClass::specimen ? 1 : 0;
+    n += cls[q] != PairClass::excluded ? 1 : 0;
   }
-  n_specimen = spec.size();
-  const std::size_t n = spec.size() + bound.size();
+  n_specimen = n_spec;
   i.resize(n);
   j.resize(n);
   key.resize(n);
-  for (std::size_t c = 0; c < n; ++c) {
-    const PairIndex& pr = c < n_specimen ? spec[c] : bound[c - n_specimen];
-    i[c] = pr.i;
-    j[c] = pr.j;
-    key[c] = contact_key(p.id[pr.i], p.id[pr.j]);
+  std::size_t next_spec = 0, next_bound = n_spec;
+  for (std::size_t q = 0; q < pairs.size(); ++q) {
+    if (cls[q] == PairClass::excluded) continue;
+    const std::size_t c = cls[q] == PairClass::specimen ? next_spec++ : next_bound++;
+    i[c] = pairs[q].i;
+    j[c] = pairs[q].j;
+    key[c] = contact_key(p.id[pairs[q].i], p.id[pairs[q].j]);
   }
   u_s.assign(n, 0.0);
   theta_r.assign(n, 0.0);
 
   // merge: one pass over both key-sorted sequences
-  std::vector<std::uint32_t> new_order(n);
-  std::iota(new_order.begin(), new_order.end(), 0u);
-  std::sort(new_order.begin(), new_order.end(),
-            [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+  sort_by_key(key, key_order);
   std::size_t a = 0;
-  for (const std::uint32_t c : new_order) {
+  for (const std::uint32_t c : key_order) {
     while (a < old_order.size() && old_key[old_order[a]] < key[c]) ++a;
     if (a < old_order.size() && old_key[old_order[a]] == key[c]) {
       u_s[c] = old_us[old_order[a]];
@@ -68,15 +97,23 @@ void ContactList::rebuild(const Particles& p, const std::vector<PairIndex>& pair
     }
   }
 
-  rebuild_gather(p);
+  gather_in_key_order(p);
 }
 
 void ContactList::rebuild_gather(const Particles& p) {
+  sort_by_key(key, key_order);
+  gather_in_key_order(p);
+}
+
+void ContactList::gather_in_key_order(const Particles& p) {
   const std::size_t n = size();
   for (auto* v : {&fx, &fy, &fn, &ft, &moment, &torque_i, &torque_j}) v->assign(n, 0.0);
   state.assign(n, 0);
 
-  // gather: per disc, its contacts ordered by partner id
+  // gather: per disc, its contacts ordered by partner id. Walking the contacts in key order
+  // (lower id, then higher id) and filling first every disc's entries as j (partners of lower id,
+  // in increasing order), then its entries as i (partners of higher id, in increasing order)
+  // leaves each disc's entries sorted without a sort.
   const std::size_t np = p.size();
   gather_start.assign(np + 1, 0);
   for (std::size_t c = 0; c < n; ++c) {
@@ -86,14 +123,8 @@ void ContactList::rebuild_gather(const Particles& p) {
   for (std::size_t k = 0; k < np; ++k) gather_start[k + 1] += gather_start[k];
   gather_entry.resize(2 * n);
   std::vector<std::uint32_t> fill(gather_start.begin(), gather_start.end() - 1);
-  for (std::size_t c = 0; c < n; ++c) {
-    gather_entry[fill[i[c]]++] = static_cast<std::uint32_t>(c << 1);
-    gather_entry[fill[j[c]]++] = static_cast<std::uint32_t>((c << 1) | 1u);
-  }
-  auto partner_id = [&](std::uint32_t e) { return p.id[(e & 1u) ? i[e >> 1] : j[e >> 1]]; };
-  for (std::size_t k = 0; k < np; ++k)
-    std::sort(gather_entry.begin() + gather_start[k], gather_entry.begin() + gather_start[k + 1],
-              [&](std::uint32_t x, std::uint32_t y) { return partner_id(x) < partner_id(y); });
+  for (const std::uint32_t c : key_order) gather_entry[fill[j[c]]++] = (c << 1) | 1u;
+  for (const std::uint32_t c : key_order) gather_entry[fill[i[c]]++] = c << 1;
 }
 
 std::size_t ContactList::touching_count(std::size_t begin, std::size_t end) const {

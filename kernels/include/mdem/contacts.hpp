@@ -50,6 +50,9 @@ struct ContactList {
   // gather (CSR): entries of disc k are gather_entry[gather_start[k] .. gather_start[k+1]),
   // each (contact << 1) | (1 if the disc is j), ordered by partner id
   std::vector<std::uint32_t> gather_start, gather_entry;
+  // the contacts in increasing key order (kept from one rebuild to the next: the history merge
+  // walks it)
+  std::vector<std::uint32_t> key_order;
 
   [[nodiscard]] std::size_t size() const { return i.size(); }
 
@@ -62,6 +65,10 @@ struct ContactList {
 
   /// Number of touching contacts (specimen and boundary) after the last force pass.
   [[nodiscard]] std::size_t touching_count(std::size_t begin, std::size_t end) const;
+
+ private:
+  /// rebuild_gather() with key_order already the contacts' key order.
+  void gather_in_key_order(const Particles& p);
 };
 
 /// Contact-wise pass over contacts [begin, end): computes every contact with the law of `p`
