@@ -148,6 +148,51 @@ const Packing* packing(std::string& error) {
   return &pk;
 }
 
+namespace {
+
+// Appends disc k of `from`, shifted by (dx, dy), at its velocity; the id is the next one.
+void copy_disc(const Particles& from, std::uint32_t k, double dx, double dy, Particles& to) {
+  const std::uint32_t n = to.add(from.x[k] + dx, from.y[k] + dy, from.radius[k], packing_density);
+  to.vx[n] = from.vx[k];
+  to.vy[n] = from.vy[k];
+  to.omega[n] = from.omega[k];
+}
+
+}  // namespace
+
+Packing tiled_packing(const Packing& pk, int k) {
+  const double lx = pk.xhi - pk.xlo, ly = pk.yhi - pk.ylo;  // m
+  Packing out;
+  out.path = pk.path + " (" + std::to_string(k) + "x" + std::to_string(k) + " tiles)";
+  out.xlo = pk.xlo;
+  out.xhi = pk.xlo + k * lx;
+  out.ylo = pk.ylo;
+  out.yhi = pk.ylo + k * ly;
+  const Particles& p = pk.particles;
+  for (int b = 0; b < k; ++b)
+    for (int a = 0; a < k; ++a)
+      for (std::uint32_t i = 0; i < p.size(); ++i) copy_disc(p, i, a * lx, b * ly, out.particles);
+  return out;
+}
+
+Packing cropped_packing(const Packing& pk, double area_fraction) {
+  const double s = std::sqrt(area_fraction);
+  const double cx = 0.5 * (pk.xlo + pk.xhi), cy = 0.5 * (pk.ylo + pk.yhi);         // m
+  const double hx = 0.5 * s * (pk.xhi - pk.xlo), hy = 0.5 * s * (pk.yhi - pk.ylo);  // m
+  Packing out;
+  out.path = pk.path + " (centred crop, " + std::to_string(area_fraction) + " of the area)";
+  out.xlo = cx - hx;
+  out.xhi = cx + hx;
+  out.ylo = cy - hy;
+  out.yhi = cy + hy;
+  const Particles& p = pk.particles;
+  for (std::uint32_t i = 0; i < p.size(); ++i) {
+    if (std::abs(p.x[i] - cx) < hx && std::abs(p.y[i] - cy) < hy)
+      copy_disc(p, i, 0.0, 0.0, out.particles);
+  }
+  return out;
+}
+
 const Prepared* prepared(std::string& error) {
   static Prepared prep;
   static std::string err;

@@ -39,6 +39,14 @@ struct Packing {
 /// The packing, read once. Returns nullptr and sets `error` if it cannot be read.
 const Packing* packing(std::string& error);
 
+/// k x k copies of the periodic packing, copy (a, b) shifted by (a Lx, b Ly), in one box k Lx by
+/// k Ly: the copies meet as the periodic images did, so only the outer edges are new. Ids are
+/// renumbered (copy by copy, each in the original's order); velocities are copied.
+Packing tiled_packing(const Packing& pk, int k);
+/// The discs whose centres lie in the centred window of `area_fraction` of the box area (the
+/// box's aspect ratio kept), that window as the box. Ids renumbered in the original's order.
+Packing cropped_packing(const Packing& pk, double area_fraction);
+
 /// The contact state the force kernels run on: the discs reordered into cell order (as
 /// System::rebuild does), the cell list, the candidate pairs, the contact list, and one force
 /// pass (alpha = 0, reference kernel) so that the results and the touching flags are set.
