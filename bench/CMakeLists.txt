@@ -11,6 +11,7 @@ add_executable(mdem_bench
   bench_contacts.cpp
   bench_contact_law.cpp
   bench_cycle.cpp
+  bench_scaling.cpp
   bench_integrate.cpp
   bench_proto_kernel.cpp
 )
