@@ -17,7 +17,8 @@ RESULTS.md says what it measured), B is mdem's BM_system_step with the held fram
 Model b2 (rolling, stiff rolling spring: the closest to mdem's law) goes with mdem alpha:5;
 a and c (no rolling) with alpha:0; b (rolling, k_roll 700 N/m) with alpha:5.
 
-  bench/lammps_ab.py [--reps 4] [--models b2 [a]] [--quiet 0.15] [--out bench/results/lammps-ab-DATE.json]
+  bench/lammps_ab.py [--reps 4] [--models b2 [a]] [--quiet 0.15]
+                     [--out bench/results/lammps-ab-DATE.json]
   bench/lammps_ab.py --nsteps 300 --reps 1 --out /tmp/ab.json        # smoke test, ~10 s
 
 Prints, per model, the per-cycle time of each code (median, min, max over the repetitions), the
@@ -28,7 +29,8 @@ processes used during each run) to --out. Standard library only.
 Same setup (checked from the LAMMPS log where it can be): the packing file, 15840 discs,
 k_n 1e8 N/m, k_s 1e7 N/m, mu 0.49, 5 % of critical damping on the normal and shear dashpots
 (Tsuji alpha = 0.1 and x_gt = sqrt(k_t/k_n)), rho 2600 kg/m^3 per metre of disc, I = m r^2/2,
-dt 1e-5 s, skin 1e-3 m with a rebuild when a disc moved half of it, 2 cores.
+dt 1e-5 s, skin 1e-3 m with a rebuild when a disc moved half of it, 2 cores (model c, the
+legacy pair style, has 5 % only for a 5-5 mm pair: its gammas are per unit mass).
 Not the same, and immaterial for the cost of a cycle (RESULTS.md, "Using this for mdem"):
 - rolling: b2's k_roll 1e7 N/m is k_r = k_roll R_eff^2 = 62.5 N m/rad for a 5-5 mm pair (mdem
   700; matching it would take 1.12e8 N/m), its dashpot 142.9 N s/m ~ 8.9e-4 N m s/rad (mdem
@@ -60,8 +62,10 @@ DEFAULT_PACKING = "/work/shared/peers/lammps/packing.data"
 
 # LAMMPS model -> mdem rolling coefficient alpha of the matching BM_system_step
 MODEL_ALPHA = {"b2": 5, "b": 5, "a": 0, "c": 0}
-# mdem's Table 1 (bench/packing.cpp: table1_law, table1_system), checked against the LAMMPS log
-TABLE1 = {"kn": 1.0e8, "ks": 1.0e7, "mu": 0.49, "dt": 1.0e-5, "skin": 1.0e-3}
+# mdem's Table 1 (bench/packing.cpp: table1_law, table1_system), checked against the LAMMPS log;
+# mdem_bench reports the values it runs in its context ("mdem_table1"), which take precedence
+TABLE1 = {"kn": 1.0e8, "ks": 1.0e7, "mu": 0.49, "damping_ratio": 0.05, "density": 2600.0,
+          "dt": 1.0e-5, "skin": 1.0e-3}
 
 
 def cpu_busy():
@@ -136,7 +140,7 @@ def parse_lammps_log(text):
     return out
 
 
-def check_setup(lmp, model, packing):
+def check_setup(lmp, model, packing, table1):
     """Differences between the LAMMPS run and mdem's Table 1 (empty: none found)."""
     problems = []
     setup = lmp["setup"]
@@ -152,18 +156,33 @@ def check_setup(lmp, model, packing):
     else:  # pair_coeff * * hooke kn e tangential linear_history kt x_gt mu ...
         got = {"kn": after("hooke", 1), "ks": after("linear_history", 1),
                "mu": after("linear_history", 3)}
+    if model != "c":
+        # damping tsuji: eta_n = alpha(e) sqrt(m_eff k_n) = 2 zeta sqrt(m_eff k_n), so zeta =
+        # alpha(e)/2; eta_t = x_gt eta_n is zeta of critical for k_t when x_gt = sqrt(k_t/k_n)
+        e, x_gt = after("hooke", 2), after("linear_history", 2)
+        if e is not None and "tsuji" in coeff:
+            alpha = sum(c * e ** k for k, c in enumerate(
+                (1.2728, -4.2783, 11.087, -22.348, 27.467, -18.022, 4.8218)))
+            got["damping_ratio"] = alpha / 2
+        else:
+            problems.append("damping: not 'damping tsuji' with hooke, cannot check")
+        if x_gt is not None and got["kn"] and got["ks"] and \
+                abs(x_gt - (got["ks"] / got["kn"]) ** 0.5) > 1e-6:
+            problems.append(f"shear damping: x_gt {x_gt}, sqrt(k_t/k_n) "
+                            f"{(got['ks'] / got['kn']) ** 0.5:.7f}: not the normal ratio")
     for k, v in got.items():
-        if v is None or abs(v - TABLE1[k]) > 1e-9 * TABLE1[k]:
-            problems.append(f"{k}: LAMMPS {v}, mdem {TABLE1[k]}")
+        tol = 1e-6 if k == "damping_ratio" else 1e-9  # the Tsuji fit is given to 5 digits
+        if v is None or abs(v - table1[k]) > tol * table1[k]:
+            problems.append(f"{k}: LAMMPS {v}, mdem {table1[k]}")
     ts = setup["timestep"][-1].split() if setup["timestep"] else []
-    if not ts or abs(float(ts[1]) - TABLE1["dt"]) > 1e-15:
-        problems.append(f"dt: LAMMPS {ts[1:] or '?'}, mdem {TABLE1['dt']}")
+    if not ts or abs(float(ts[1]) - table1["dt"]) > 1e-15:
+        problems.append(f"dt: LAMMPS {ts[1:] or '?'}, mdem {table1['dt']}")
     nb = setup["neighbor"][-1].split() if setup["neighbor"] else []
-    if not nb or abs(float(nb[1]) - TABLE1["skin"]) > 1e-15:
-        problems.append(f"skin: LAMMPS {nb[1:] or '?'}, mdem {TABLE1['skin']}")
+    if not nb or abs(float(nb[1]) - table1["skin"]) > 1e-15:
+        problems.append(f"skin: LAMMPS {nb[1:] or '?'}, mdem {table1['skin']}")
     dens = [l.split()[-1] for l in setup["set"] if "density/disc" in l]
-    if not dens or float(dens[-1]) != 2600.0:
-        problems.append(f"density: LAMMPS {dens or '?'}, mdem 2600 kg/m^3 (per metre of disc)")
+    if not dens or float(dens[-1]) != table1["density"]:
+        problems.append(f"density: LAMMPS {dens or '?'}, mdem {table1['density']} kg/m^3")
     rd = setup["read_data"][-1].split() if setup["read_data"] else []
     if not rd or os.path.realpath(rd[1]) != os.path.realpath(packing):
         problems.append(f"packing: LAMMPS read {rd[1:] or '?'}, mdem {packing}")
@@ -172,10 +191,9 @@ def check_setup(lmp, model, packing):
 
 def run_lammps(args, model, packing, workdir, tag):
     log = os.path.join(workdir, f"lammps-{model}-{tag}.log")
-    cmd = ["lmp", "-in", LAMMPS_INPUT, "-var", "model", model, "-var", "mode", "static",
+    cmd = [args.lmp, "-in", LAMMPS_INPUT, "-var", "model", model, "-var", "mode", "static",
            "-var", "nsteps", str(args.nsteps), "-var", "nwarm", str(args.nwarm),
            "-var", "data", packing, "-var", "tag", tag, "-log", log, "-screen", "none"]
-    cmd[0] = args.lmp
     if args.np > 1:
         cmd = args.mpirun.split() + ["--allow-run-as-root", "--bind-to", "core",
                                       "-np", str(args.np)] + cmd
@@ -278,7 +296,11 @@ def main():
                 b = run_mdem(args, model, args.packing)
                 if a["atoms"] != b["discs"]:
                     raise SystemExit(f"LAMMPS has {a['atoms']} atoms, mdem {b['discs']} discs")
-                a["setup_differences"] = check_setup(a, model, args.packing)
+                table1 = dict(TABLE1)
+                for item in b["context"].get("mdem_table1", "").split():
+                    key, _, value = item.partition("=")
+                    table1[key] = float(value)
+                a["setup_differences"] = check_setup(a, model, args.packing, table1)
                 for p in a["setup_differences"]:
                     print(f"warning: {model}: {p}", file=sys.stderr)
                 ratio = a["per_cycle_us"] / b["per_cycle_us"]
