@@ -30,7 +30,7 @@ inline const Packing* packing_or_skip(benchmark::State& state) {
 /// Sets the OpenMP thread count for this benchmark and records it as a counter.
 inline void use_threads(benchmark::State& state, int threads) {
   omp_set_num_threads(threads);
-  state.counters["threads"] = threads;
+  state.counters["omp_threads"] = threads;  // not "threads": Google Benchmark has its own
 }
 
 /// Rate (per second) of `n` items done per iteration.

@@ -204,7 +204,9 @@ TEST(ContactsDeterminism, OneThreadEqualsTwoThreads) {
   EXPECT_GT(e.rolling_slip, 20u);
 }
 
-TEST(ContactsKernels, ReferenceAgreesWithFast) {
+// One run of the comparison below with the rolling lever `lever` over `cycles` cycles; returns
+// the counts {compared, touching, sliding, rolling_slip, bit_different, resets}.
+void reference_against_fast(RollingLever lever, int cycles, std::size_t counts[6]) {
   // The two kernels run the same contact law; any difference can only come from how the
   // compiler contracts (FMA) or reorders the few operations of one contact, a few roundings of
   // the terms of each result. The tolerance is 32 eps of the largest term of each result. The
@@ -222,11 +224,12 @@ TEST(ContactsKernels, ReferenceAgreesWithFast) {
   spec.lid_speed = 0.2;  // squeezed out sideways: about 2600 touching contacts, 370 sliding
   System ref = make_box(spec);
   ref.params.kernel = Kernel::reference;
+  ref.params.specimen.lever = lever;
+  ref.params.boundary.lever = lever;
   System fast = ref;
   fast.params.kernel = Kernel::fast;
   const ContactParams& law = ref.params.specimen;
   std::size_t compared = 0, touching = 0, sliding = 0, rolling_slip = 0, bit_different = 0, resets = 0;
-  const int cycles = 2000;
   for (int n = 0; n < cycles; ++n) {
     ref.compute_forces();
     fast.compute_forces();
@@ -270,11 +273,32 @@ TEST(ContactsKernels, ReferenceAgreesWithFast) {
       ++resets;
     }
   }
-  EXPECT_GT(touching, 2000u * 2000u);  // touching contact evaluations compared, over 2000 cycles
-  EXPECT_GT(sliding, 2000u * 100u);    // both sliders engaged all along
-  EXPECT_GT(rolling_slip, 2000u * 20u);
-  std::printf("reference vs fast: %zu contact evaluations (%zu touching) compared, %zu not "
-              "bit-identical, %zu resets\n", compared, touching, bit_different, resets);
+  const std::size_t out[6] = {compared, touching, sliding, rolling_slip, bit_different, resets};
+  std::copy(out, out + 6, counts);
+}
+
+TEST(ContactsKernels, ReferenceAgreesWithFast) {
+  // every rolling lever (the fast kernel computes r_eff only for the levers that use it), the
+  // default one longest
+  const std::pair<RollingLever, int> runs[] = {{RollingLever::mean_radius, 2000},
+                                               {RollingLever::min_radius, 300},
+                                               {RollingLever::contact_width, 300},
+                                               {RollingLever::effective_radius, 300}};
+  for (const auto& [lever, cycles] : runs) {
+    std::size_t n[6];
+    reference_against_fast(lever, cycles, n);
+    const auto cyc = static_cast<std::size_t>(cycles);
+    // touching evaluations, both sliders engaged (fewer per cycle in the short runs: the squeeze
+    // is only starting)
+    const std::size_t per = cycles >= 2000 ? 2 : 1;
+    EXPECT_GT(n[1], cyc * 1000u * per) << "lever " << static_cast<int>(lever);
+    EXPECT_GT(n[2], cyc * 50u * per) << "lever " << static_cast<int>(lever);
+    EXPECT_GT(n[3], cyc * 10u * per) << "lever " << static_cast<int>(lever);
+    EXPECT_EQ(n[4], 0u) << "lever " << static_cast<int>(lever) << ": not bit-identical";
+    std::printf("reference vs fast, lever %d: %zu contact evaluations (%zu touching) compared, %zu not "
+                "bit-identical, %zu resets (%zu sliding, %zu rolling-slip)\n", static_cast<int>(lever), n[0], n[1],
+                n[4], n[5], n[2], n[3]);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -174,7 +174,11 @@ void reference_pass(const ContactParams& p, const Particles& s, ContactList& cl,
 template <LawVariant V>
 void fast_pass(const ContactParams& p, const Particles& s, ContactList& cl, std::size_t begin,
                std::size_t end, double dt) {
-  detail::fast_pass_simd<V>(p, s, cl, begin, end, dt);
+  const bool reff = p.lever == RollingLever::contact_width || p.lever == RollingLever::effective_radius;
+  if constexpr (V.rolling) {
+    if (reff) return detail::fast_pass_simd<V, true>(p, s, cl, begin, end, dt);
+  }
+  detail::fast_pass_simd<V, false>(p, s, cl, begin, end, dt);
 }
 
 }  // namespace

@@ -13,7 +13,10 @@
 //  4. the rolling lever as loop-invariant 0/1 weights (exact) instead of a switch;
 //  5. the body written in the loop (the compilers would not inline the law into the OpenMP loop);
 //  6. `omp parallel` with a static block per thread computed by hand and `omp simd` on it;
-//  7. the state bits built with bitwise operations on the bools.
+//  7. the state bits built with bitwise operations on the bools;
+//  8. no division or square root that a contact does not need: the discs' masses 1/inv_mass are
+//     computed once per disc (cl.disc_mass, same bits), and r_eff = r_i r_j/(r_i + r_j) with its
+//     square root only for the levers that use it (ReffLever), chosen once per call.
 #pragma once
 
 #include <omp.h>
@@ -29,11 +32,21 @@
 
 namespace mdem::detail {
 
-template <LawVariant V>
+template <LawVariant V, bool ReffLever>
 void fast_pass_simd(const ContactParams& p, const Particles& s, ContactList& cl, std::size_t begin,
                      std::size_t end, double dt) {
   const auto b0 = static_cast<std::ptrdiff_t>(begin), b1 = static_cast<std::ptrdiff_t>(end);
-#pragma omp parallel firstprivate(dt, b0, b1) if (b1 - b0 > parallel_threshold)
+  const auto np = static_cast<std::ptrdiff_t>(s.size());
+  // m = 1/inv_mass of every disc a contact of [begin, end) touches: all discs for a large range
+  // (in the parallel region below), only those referenced for a small one (here)
+  cl.disc_mass.resize(s.size());
+  const bool all_masses = 2 * (b1 - b0) >= np;
+  if (!all_masses)
+    for (std::ptrdiff_t c = b0; c < b1; ++c) {
+      cl.disc_mass[cl.i[c]] = 1.0 / s.inv_mass[cl.i[c]];
+      cl.disc_mass[cl.j[c]] = 1.0 / s.inv_mass[cl.j[c]];
+    }
+#pragma omp parallel firstprivate(dt, b0, b1, np, all_masses) if (b1 - b0 > parallel_threshold)
   {
   // every pointer and parameter is a local of the parallel region: shared (captured) variables
   // are read through memory that the uint8_t store may alias, and clang then cannot vectorise
@@ -46,6 +59,7 @@ void fast_pass_simd(const ContactParams& p, const Particles& s, ContactList& cl,
   const double* __restrict w = s.omega.data();
   const double* __restrict rad = s.radius.data();
   const double* __restrict im = s.inv_mass.data();
+  double* __restrict mass = cl.disc_mass.data();
   double* __restrict us_ = cl.u_s.data();
   double* __restrict tr_ = cl.theta_r.data();
   double* __restrict fx_ = cl.fx.data();
@@ -71,6 +85,10 @@ void fast_pass_simd(const ContactParams& p, const Particles& s, ContactList& cl,
   // static blocks computed by hand into locals: with `omp parallel for simd` the loop bounds live
   // in memory that the uint8_t store may alias, and clang then gives up ("could not determine
   // number of loop iterations")
+  if (all_masses) {
+#pragma omp for simd schedule(static)
+    for (std::ptrdiff_t k = 0; k < np; ++k) mass[k] = 1.0 / im[k];
+  }  // (the implicit barrier of the omp for: every mass is written before any contact reads it)
   const std::ptrdiff_t nt = omp_get_num_threads(), t = omp_get_thread_num();
   const std::ptrdiff_t chunk = (b1 - b0 + nt - 1) / nt;
   const std::ptrdiff_t lo = b0 + t * chunk;
@@ -88,7 +106,7 @@ void fast_pass_simd(const ContactParams& p, const Particles& s, ContactList& cl,
     const double arm_i = ri - 0.5 * delta, arm_j = rj - 0.5 * delta;
     const double dvx = vx[b] - vx[a], dvy = vy[b] - vy[a];
     const double wi = w[a], wj = w[b];
-    const double mi = 1.0 / im[a], mj = 1.0 / im[b];
+    const double mi = mass[a], mj = mass[b];
     // effective_mass(): a body of infinite mass (inv_mass = 0) acts like a wall
     const bool inf_i = std::isinf(mi), inf_j = std::isinf(mj);
     const double m_eff = inf_i ? (inf_j ? 0.0 : mj) : (inf_j ? mi : mi * mj / (mi + mj));
@@ -133,10 +151,12 @@ void fast_pass_simd(const ContactParams& p, const Particles& s, ContactList& cl,
     double tr = 0.0, mom = 0.0;
     bool rslip = false;
     if constexpr (V.rolling) {
-      const double r_eff = ri * rj / (ri + rj);
-      const double width = delta > 0.0 ? 2.0 * std::sqrt(r_eff * (delta > 0.0 ? delta : 0.0)) : 0.0;
-      const double lever = lever_mean * (0.5 * (ri + rj)) + lever_min * (ri < rj ? ri : rj) +
-                           lever_width * width + lever_eff * r_eff;  // exact: the other terms are +0
+      double lever = lever_mean * (0.5 * (ri + rj)) + lever_min * (ri < rj ? ri : rj);
+      if constexpr (ReffLever) {
+        const double r_eff = ri * rj / (ri + rj);
+        const double width = delta > 0.0 ? 2.0 * std::sqrt(r_eff * (delta > 0.0 ? delta : 0.0)) : 0.0;
+        lever = lever + lever_width * width + lever_eff * r_eff;
+      }  // exact: the other terms are +0
       const double wr = wi - wj;
       tr = tr_[c] + wr * dt;
       double moment_limit = alpha * lever * en;

@@ -53,6 +53,8 @@ struct ContactList {
   // the contacts in increasing key order (kept from one rebuild to the next: the history merge
   // walks it)
   std::vector<std::uint32_t> key_order;
+  // scratch of the fast kernel: 1/inv_mass per disc (kg; inf for a prescribed disc)
+  aligned_vector<double> disc_mass;
 
   [[nodiscard]] std::size_t size() const { return i.size(); }
 
