@@ -20,6 +20,8 @@ variants=(
   "alpha1_Rstar biaxial_alpha1 contact.rolling_lever=effective_radius"
   "alpha5_kr_half biaxial_alpha5 contact.kr=350 contact.eta_r=0.005"
   "alpha5_klink3e7 biaxial_alpha5 membrane.k_link=3e7"
+  "alpha5_mass4 biaxial_alpha5 specimen.density=10400 membrane.density=10400 time.dt=2e-5 loading.cycles=150000"
+  "alpha5_mass16 biaxial_alpha5 specimen.density=41600 membrane.density=41600 time.dt=4e-5 loading.cycles=75000"
 )
 for v in "${variants[@]}"; do
   read -r name scene sets <<<"$v"
@@ -36,5 +38,7 @@ wait
   --variant "loading.cycles 1e5 (--preset fast)=$runs/sens/alpha5_cycles1e5" \
   --variant "loading.cycles 3e4=$runs/sens/alpha5_cycles3e4" \
   --variant "time.dt 1.4e-5 (1.4x, 0.95 of the limit)=$runs/sens/alpha5_dt1.4e-5" \
+  --variant "mass x4, dt x2, cycles 1.5e5=$runs/sens/alpha5_mass4" \
+  --variant "mass x16, dt x4, cycles 7.5e4=$runs/sens/alpha5_mass16" \
   --png docs/figures/accuracy_pareto.png
 /usr/bin/python3 viz/scripts/compare_runs.py "$runs/alpha5" "$runs"/sens/alpha5_* "$runs/alpha1" "$runs/sens/alpha1_Rstar"
