@@ -96,6 +96,53 @@ std::string reference_key(const Scene& s) {
   return preparation_version + values.str();
 }
 
+}  // namespace
+
+System scene_system(const Scene& sc) {
+  System s;
+  s.params.dt = sc.time.dt;
+  s.params.skin = sc.neighbour.skin;
+  s.params.reorder = sc.neighbour.reorder;
+  s.params.kernel = sc.run.kernel == "reference" ? Kernel::reference : Kernel::fast;
+  return s;
+}
+
+fs::path reference_cache_dir(const Scene& sc, const fs::path& out) {
+  return sc.run.cache.empty() ? fs::absolute(out).parent_path() / ".mdem-cache" : fs::path(sc.run.cache);
+}
+
+std::string reference_cache_name(const Scene& sc, const std::string& file_hash) {
+  return "reference-" + hash_hex(reference_key(sc) + file_hash) + ".state";
+}
+
+void set_compression_laws(System& sys, const Scene& sc) {
+  sys.params.specimen = specimen_law(sc);
+  sys.params.boundary = smooth_law(sc);
+  sys.params.local_damping = 0.0;
+}
+
+CompressionStart begin_compression(System& sys, const Scene& sc) {
+  // the platens' law (the discs' is set by set_compression_laws), constant platen speed
+  if (sys.walls.size() >= 2)
+    for (auto w : {wall_bottom, wall_top}) sys.walls[w].law = platen_law(sc);
+  for (std::size_t k = 0; k < sys.particles.size(); ++k) sys.particles.theta[k] = 0.0;
+  CompressionStart cs;
+  cs.tracers = flag_tracers(sys, sc.tracers.spacing, sc.tracers.half_width);
+  sys.invalidate();
+
+  const bool platens = sys.walls.size() >= 2;  // "none": the discs alone, nothing is loaded
+  cs.h0 = specimen_height(sys);
+  cs.a0 = specimen_area(sys);
+  cs.platen_speed = platens ? sc.loading.axial_strain * cs.h0 / (static_cast<double>(sc.loading.cycles) * sc.time.dt) : 0.0;
+  if (platens) {
+    sys.walls[wall_bottom].wall.vy = 0.5 * cs.platen_speed;
+    sys.walls[wall_top].wall.vy = -0.5 * cs.platen_speed;
+  }
+  return cs;
+}
+
+namespace {
+
 class Progress {
  public:
   explicit Progress(int mode) : on_(mode > 0 || (mode < 0 && ::isatty(2))), tty_(::isatty(2)) {}
@@ -374,18 +421,15 @@ void save_snapshot_frame(const OutputFolder& out, const System& sys, int snapsho
 
 /// A fresh run up to the start of compression: the reference assembly (from the cache, or
 /// prepared and cached), reference.state, the compression law and platen speed, the tracers.
-template <class Fresh>
 LoopState start_compression(System& sys, const Scene& sc, const RunOptions& opt, const ParticleFile* file,
                             const std::string& file_hash, const OutputFolder& out, Progress& progress,
-                            Log& log, Fresh fresh_system) {
+                            Log& log) {
   const std::string& bounds = sc.specimen.boundaries;
   const auto t_start = Clock::now();
   // the reference assembly: from the cache, or prepared and cached (biaxial); a box or free
   // specimen from a file starts as it is
-  const std::string key = hash_hex(reference_key(sc) + file_hash);
-  const fs::path cache_dir = sc.run.cache.empty() ? fs::absolute(opt.out).parent_path() / ".mdem-cache"
-                                                  : fs::path(sc.run.cache);
-  const fs::path cached = cache_dir / ("reference-" + key + ".state");
+  const fs::path cache_dir = reference_cache_dir(sc, opt.out);
+  const fs::path cached = cache_dir / reference_cache_name(sc, file_hash);
   bool from_cache = false;
   if (bounds != "biaxial") {
     const auto [w, h] = add_file_discs(sys, *file, sc.specimen.density);
@@ -402,7 +446,7 @@ LoopState start_compression(System& sys, const Scene& sc, const RunOptions& opt,
       log("reference assembly from the cache: " + cached.string());
     } catch (const std::exception& e) {
       log(std::string("ignoring the cached reference assembly: ") + e.what());
-      sys = fresh_system();
+      sys = scene_system(sc);
     }
   }
   if (!from_cache && bounds == "biaxial") {
@@ -419,29 +463,18 @@ LoopState start_compression(System& sys, const Scene& sc, const RunOptions& opt,
   const double prep_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   save_state(out.path("reference.state"), sys, {});
 
-  // compression: the platens' law (the discs' is set by the caller), constant platen speed
-  if (sys.walls.size() >= 2)
-    for (auto w : {wall_bottom, wall_top}) sys.walls[w].law = platen_law(sc);
-  for (std::size_t k = 0; k < sys.particles.size(); ++k) sys.particles.theta[k] = 0.0;
-  const std::size_t n_tracers = flag_tracers(sys, sc.tracers.spacing, sc.tracers.half_width);
-  sys.invalidate();
-
-  const bool platens = sys.walls.size() >= 2;  // "none": the discs alone, nothing is loaded
+  const CompressionStart cs = begin_compression(sys, sc);
   LoopState ls;
-  ls.h0 = specimen_height(sys);
-  ls.a0 = specimen_area(sys);
-  ls.platen_speed = platens ? sc.loading.axial_strain * ls.h0 / (static_cast<double>(sc.loading.cycles) * sc.time.dt) : 0.0;
+  ls.h0 = cs.h0;
+  ls.a0 = cs.a0;
+  ls.platen_speed = cs.platen_speed;
   ls.preparation_cycles = static_cast<std::int64_t>(sys.cycle);
-  ls.tracers = static_cast<std::int64_t>(n_tracers);
+  ls.tracers = static_cast<std::int64_t>(cs.tracers);
   ls.reference_from_cache = from_cache;
   ls.preparation_seconds = prep_seconds;
-  if (platens) {
-    sys.walls[wall_bottom].wall.vy = 0.5 * ls.platen_speed;
-    sys.walls[wall_top].wall.vy = -0.5 * ls.platen_speed;
-  }
   log(fmt("compress: H0 = %.5f m, A0 = %.6f m^2, platen speed %.4g m/s each, %lld cycles to eps11 = %g, %zu tracers",
           ls.h0, ls.a0, 0.5 * ls.platen_speed, static_cast<long long>(sc.loading.cycles), sc.loading.axial_strain,
-          n_tracers));
+          cs.tracers));
   return ls;
 }
 
@@ -520,15 +553,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
                            "time.allow_unstable = true",
                            sc.time.dt, dt_crit));
   }
-  auto fresh_system = [&] {
-    System s;
-    s.params.dt = sc.time.dt;
-    s.params.skin = sc.neighbour.skin;
-    s.params.reorder = sc.neighbour.reorder;
-    s.params.kernel = sc.run.kernel == "reference" ? Kernel::reference : Kernel::fast;
-    return s;
-  };
-  System sys = fresh_system();
+  System sys = scene_system(sc);
   Checkpointer checkpoints(opt.out, sc.output.checkpoint_every, opt.scene_text);
   LoopState ls;
   if (opt.resume) {
@@ -546,12 +571,10 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
                                             : file ? file->x.size() : static_cast<std::size_t>(sc.specimen.count)),
           sc.contact.alpha, omp_get_max_threads(), sc.run.kernel.c_str()));
   const auto t_start = Clock::now();
-  if (!opt.resume) ls = start_compression(sys, sc, opt, file.get(), file_hash, out, progress, log, fresh_system);
+  if (!opt.resume) ls = start_compression(sys, sc, opt, file.get(), file_hash, out, progress, log);
 
   // compression: the scene's law, platens at constant speed
-  sys.params.specimen = specimen_law(sc);
-  sys.params.boundary = smooth_law(sc);
-  sys.params.local_damping = 0.0;
+  set_compression_laws(sys, sc);
   const bool platens = sys.walls.size() >= 2;  // "none": the discs alone, nothing is loaded
   const double h0 = ls.h0;
   const double a0 = ls.a0;
