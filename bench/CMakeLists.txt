@@ -1,7 +1,8 @@
 # Google Benchmark suite: one family per kernel, on the LAMMPS peer's 15840-disc packing.
 #   mdem_bench [--benchmark_filter=...] [--benchmark_repetitions=5 --benchmark_report_aggregates_only=true]
 # The packing is read from $MDEM_PACKING, else from ../shared/peers/lammps/packing.data beside the
-# source tree; without it every benchmark is skipped with an error message.
+# source tree; without it every benchmark is skipped with an error message. bench_biaxial.cpp (with
+# the app, MDEM_WITH_VTK) needs a cached reference assembly instead: see the top of that file.
 find_package(benchmark REQUIRED)
 
 add_executable(mdem_bench
@@ -16,6 +17,11 @@ add_executable(mdem_bench
   bench_proto_kernel.cpp
 )
 target_link_libraries(mdem_bench PRIVATE mdem_kernels benchmark::benchmark)
+# The biaxial test itself (the app's reference assembly and compression set-up): with the app only.
+if(TARGET mdem_app)
+  target_sources(mdem_bench PRIVATE bench_biaxial.cpp)
+  target_link_libraries(mdem_bench PRIVATE mdem_app)
+endif()
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _mdem_bt)
 get_target_property(_mdem_flag_opts mdem_flags INTERFACE_COMPILE_OPTIONS)
 list(JOIN _mdem_flag_opts " " _mdem_flag_opts)
