@@ -132,7 +132,6 @@ void BM_biaxial_cycle(benchmark::State& state) {
   if (!ref) return;
   const int threads = static_cast<int>(state.range(0));
   use_threads(state, threads);
-  state.counters["omp_threads"] = threads;  // whatever name use_threads gives it
   System sys = ref->start;
   for (int k = 0; k < warmup_cycles; ++k) sys.step();
   const std::uint64_t rebuilds0 = sys.rebuilds;
