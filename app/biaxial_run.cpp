@@ -76,7 +76,7 @@ ContactParams platen_law(const Scene& s) {
 /// its TOML is the cache key.
 std::string reference_key(const Scene& s) {
   // bump when the preparation changes, so that no stale cached assembly is reused
-  constexpr const char* preparation_version = "mdem reference assembly v3\n";
+  constexpr const char* preparation_version = "mdem reference assembly v4\n";  // v4: sums in id/key order
   Scene k = s;
   const Scene d;
   k.contact.alpha = d.contact.alpha;

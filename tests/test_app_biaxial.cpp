@@ -148,6 +148,31 @@ TEST(BiaxialRun, OneAndTwoThreadsGiveBitIdenticalRuns) {
   fs::remove_all(dir);
 }
 
+TEST(BiaxialRun, SkinDoesNotChangeTheRun) {
+  // The candidate-pair skin decides when the lists are rebuilt and so the order of the particle
+  // arrays (sorted at each rebuild); nothing that feeds back into the motion may depend on that
+  // order: the preparation's servo and equilibrium checks read the stress, the unbalanced force
+  // and the membrane offsets, which are summed in id and key order. The whole run, preparation
+  // included (each skin prepares its own reference assembly), must give the same history.csv.
+  const fs::path dir = fresh_dir("skin");
+  std::string hist[2];
+  const char* skins[2] = {"1.0e-3", "2.5e-3"};
+  for (int t = 0; t < 2; ++t) {
+    const Scene sc = small_scene({std::string("neighbour.skin=") + skins[t],
+                                  "run.cache=\"" + (dir / ("cache" + std::to_string(t))).string() + "\"",
+                                  "loading.cycles=3000"});
+    RunOptions opt;
+    opt.out = dir / ("out" + std::to_string(t));
+    opt.progress = 0;
+    opt.scene_text = to_toml(sc);
+    ASSERT_EQ(run_scene(sc, opt), 0);
+    hist[t] = slurp(opt.out / "history.csv");
+  }
+  EXPECT_FALSE(hist[0].empty());
+  EXPECT_EQ(hist[0], hist[1]);
+  fs::remove_all(dir);
+}
+
 TEST(BiaxialRun, ExistingOutputFolderIsRefusedWithoutForce) {
   const fs::path dir = fresh_dir("exists");
   std::ofstream(dir / "keep.txt") << "x";

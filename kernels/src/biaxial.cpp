@@ -189,7 +189,10 @@ BiaxialMeasures measure_biaxial(const System& sys) {
     n_inner += inner[k];
   }
   const auto sums = disc_stress_sums(p, cl, sys.wall_contacts);
-  const StressResult s = set_stress(sums, inner, m.area * thickness);
+  // every sum below in id order (discs) or key order (contacts): the same bits whatever the order
+  // of the arrays, which changes with the rebuilds (the skin); the preparation's servo and its
+  // equilibrium checks read these
+  const StressResult s = set_stress(sums, inner, m.area * thickness, p.index_of);
   m.sigma = s.sigma;
   m.couple = s.couple;
 
@@ -202,7 +205,7 @@ BiaxialMeasures measure_biaxial(const System& sys) {
 
   std::size_t contact_ends = 0, sliding = 0, rolling = 0, touching_all = 0;
   double force_sum = 0.0;
-  for (std::size_t c = 0; c < cl.size(); ++c) {
+  for (const std::uint32_t c : cl.contacts_in_key_order()) {
     if (!(cl.state[c] & ContactState::touching)) continue;
     ++touching_all;
     force_sum += std::hypot(cl.fx[c], cl.fy[c]);
@@ -227,7 +230,7 @@ BiaxialMeasures measure_biaxial(const System& sys) {
   m.mean_contact_force = touching_all ? force_sum / static_cast<double>(touching_all) : 0.0;
 
   double unbalanced = 0.0;
-  for (std::size_t k = 0; k < p.size(); ++k) {
+  for (const std::uint32_t k : p.index_of) {
     if (!inner[k]) continue;
     unbalanced += std::hypot(p.fx[k], p.fy[k]);
     if (p.inv_mass[k] > 0) m.kinetic_energy += 0.5 * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k]) / p.inv_mass[k];
@@ -288,8 +291,8 @@ void calibrate_membrane_offsets(System& sys) {
   for (MembraneChain& m : sys.membranes) {
     const auto g = p.group[p.index_of[m.ids.front()]];
     double moment = 0.0, force = 0.0;
-    for (std::size_t c = cl.n_specimen; c < cl.size(); ++c) {
-      if (!(cl.state[c] & ContactState::touching)) continue;
+    for (const std::uint32_t c : cl.contacts_in_key_order()) {  // the same bits in any array order
+      if (c < cl.n_specimen || !(cl.state[c] & ContactState::touching)) continue;
       const std::uint32_t a = cl.i[c], b = cl.j[c];
       std::uint32_t mem = a, in = b;
       if (p.group[b] == g && p.is_inner(a)) std::swap(mem, in);

@@ -127,6 +127,13 @@ void ContactList::gather_in_key_order(const Particles& p) {
   for (const std::uint32_t c : key_order) gather_entry[fill[i[c]]++] = c << 1;
 }
 
+std::vector<std::uint32_t> ContactList::contacts_in_key_order() const {
+  if (is_key_order(key, key_order)) return key_order;
+  std::vector<std::uint32_t> order;
+  sort_by_key(key, order);
+  return order;
+}
+
 std::size_t ContactList::touching_count(std::size_t begin, std::size_t end) const {
   std::size_t n = 0;
   for (std::size_t c = begin; c < end; ++c) n += (state[c] & ContactState::touching) ? 1 : 0;

@@ -43,9 +43,11 @@ std::vector<DiscStress> disc_stress_sums(const Particles& p, const ContactList& 
 }
 
 StressResult set_stress(const std::vector<DiscStress>& sums, const std::vector<std::uint8_t>& mask,
-                        double volume) {
+                        double volume, std::span<const std::uint32_t> order) {
   StressResult r;
-  for (std::size_t k = 0; k < sums.size(); ++k) {
+  const std::size_t n = order.empty() ? sums.size() : order.size();
+  for (std::size_t q = 0; q < n; ++q) {
+    const std::size_t k = order.empty() ? q : order[q];
     if (!mask[k]) continue;
     r.sigma += sums[k].sigma_v;
     r.couple += sums[k].couple_v;

@@ -177,7 +177,7 @@ double System::membrane_wall_load(std::uint32_t w) const {
 double System::kinetic_energy(int group) const {
   const Particles& p = particles;
   double e = 0.0;
-  for (std::size_t k = 0; k < p.size(); ++k) {
+  for (const std::uint32_t k : p.index_of) {  // id order: the same bits in any array order
     if (group >= 0 && p.group[k] != group) continue;
     if (p.inv_mass[k] > 0) e += 0.5 * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k]) / p.inv_mass[k];
     if (p.inv_inertia[k] > 0) e += 0.5 * p.omega[k] * p.omega[k] / p.inv_inertia[k];

@@ -65,6 +65,10 @@ struct ContactList {
   /// are (i, j, key, n_specimen and the history set directly, e.g. restored from a checkpoint).
   void rebuild_gather(const Particles& p);
 
+  /// The contacts in increasing key order: for sums that must not depend on the array order
+  /// (key_order, or a fresh sort if the pairs were set without rebuild_gather()).
+  [[nodiscard]] std::vector<std::uint32_t> contacts_in_key_order() const;
+
   /// Number of touching contacts (specimen and boundary) after the last force pass.
   [[nodiscard]] std::size_t touching_count(std::size_t begin, std::size_t end) const;
 

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "mdem/boundaries.hpp"
@@ -35,9 +36,11 @@ struct StressResult {
   Eigen::Vector2d couple = Eigen::Vector2d::Zero();  // N m / m^2 = N/m per unit thickness
 };
 
-/// Stress over the discs with mask[k] != 0 (array order), divided by volume (m^3 = area x 1 m).
+/// Stress over the discs with mask[k] != 0, divided by volume (m^3 = area x 1 m). The discs are
+/// summed in the order `order` lists their array indices (pass Particles::index_of: id order, the
+/// same bits whatever the arrays' order), or in array order if `order` is empty.
 StressResult set_stress(const std::vector<DiscStress>& sums, const std::vector<std::uint8_t>& mask,
-                        double volume);
+                        double volume, std::span<const std::uint32_t> order = {});
 
 /// Pair form over contacts [begin, end) (both discs in the set): (1/V) sum l (x) f.
 StressResult pair_stress(const Particles& p, const ContactList& cl, std::size_t begin,
