@@ -139,15 +139,7 @@ void BM_biaxial_cycle(benchmark::State& state) {
     sys.step();
     benchmark::ClobberMemory();
   }
-  const auto n_disc = static_cast<double>(sys.particles.size());
-  const auto n_pair = static_cast<double>(sys.contacts.size());
-  state.counters["discs/s"] = per_second(n_disc);  // disc-cycles per second
-  state.counters["s/pair"] = seconds_per(n_pair);
-  state.counters["pairs"] = n_pair;
-  state.counters["touching"] =
-      static_cast<double>(sys.contacts.touching_count(0, sys.contacts.size()));
-  state.counters["rebuilds/cycle"] = benchmark::Counter(
-      static_cast<double>(sys.rebuilds - rebuilds0), benchmark::Counter::kAvgIterations);
+  cycle_counters(state, sys, rebuilds0);
   state.SetLabel(ref->file.filename().string());
 }
 

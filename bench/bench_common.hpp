@@ -54,6 +54,47 @@ inline void contact_counters(benchmark::State& state, const Prepared& prep) {
   state.counters["discs/s"] = per_second(static_cast<double>(prep.particles.size()));
 }
 
+/// The counters of a full-cycle benchmark on `sys` after the timed loop: disc-cycles/s, s per disc
+/// and per pair, the pair and touching counts, and rebuilds per cycle since `rebuilds0`.
+inline void cycle_counters(benchmark::State& state, const System& sys, std::uint64_t rebuilds0) {
+  const auto n_disc = static_cast<double>(sys.particles.size());
+  const auto n_pair = static_cast<double>(sys.contacts.size());
+  state.counters["discs"] = n_disc;
+  state.counters["pairs"] = n_pair;
+  state.counters["discs/s"] = per_second(n_disc);  // disc-cycles per second
+  state.counters["s/disc"] = seconds_per(n_disc);  // s per disc-cycle
+  state.counters["s/pair"] = seconds_per(n_pair);
+  state.counters["touching"] = static_cast<double>(sys.contacts.touching_count(0, sys.contacts.size()));
+  state.counters["rebuilds/cycle"] = benchmark::Counter(static_cast<double>(sys.rebuilds - rebuilds0),
+                                                        benchmark::Counter::kAvgIterations);
+}
+
+/// Times one System::step a benchmark iteration on packing `pk` with the Table 1 law (alpha), the
+/// given kernel and, if `held`, its edge discs held in place after every step (bench_cycle.cpp
+/// explains why); 10 untimed cycles first (the first builds the lists). Sets cycle_counters and
+/// "held".
+inline void time_cycles(benchmark::State& state, const Packing& pk, double alpha, Kernel kernel, bool held) {
+  constexpr int warmup_cycles = 10;
+  System sys;
+  sys.particles = pk.particles;
+  sys.params = table1_system(alpha, kernel);
+  const Frame frame = held ? edge_frame(pk, sys.params.skin) : Frame{};
+  if (held) frame.restore(sys.particles);
+  sys.invalidate();
+  for (int k = 0; k < warmup_cycles; ++k) {
+    sys.step();
+    frame.restore(sys.particles);
+  }
+  const std::uint64_t rebuilds0 = sys.rebuilds;
+  for (auto _ : state) {
+    sys.step();
+    frame.restore(sys.particles);
+    benchmark::ClobberMemory();
+  }
+  cycle_counters(state, sys, rebuilds0);
+  state.counters["held"] = static_cast<double>(frame.ids.size());
+}
+
 /// Adds "min" and "max" to the repetition aggregates (mean, median, stddev, cv): the spread on a
 /// noisy machine. Use as ->Apply(spread_statistics).
 inline void spread_statistics(benchmark::internal::Benchmark* b) {

@@ -22,7 +22,6 @@
 namespace mdem::bench {
 namespace {
 
-constexpr int warmup_cycles = 10;   // the first does the initial build
 constexpr int timed_cycles = 1000;  // per repetition
 
 // arg 0 alpha (-), arg 1 kernel (0 reference, 1 fast), arg 2 threads, arg 3 frame (0 free, 1 held)
@@ -33,32 +32,7 @@ void BM_system_step(benchmark::State& state) {
   const Kernel kernel = state.range(1) ? Kernel::fast : Kernel::reference;
   use_threads(state, static_cast<int>(state.range(2)));
   const bool held = state.range(3) != 0;
-  System sys;
-  sys.particles = pk->particles;
-  sys.params = table1_system(alpha, kernel);
-  const Frame frame = held ? edge_frame(*pk, sys.params.skin) : Frame{};
-  if (held) frame.restore(sys.particles);
-  sys.invalidate();
-  for (int k = 0; k < warmup_cycles; ++k) {
-    sys.step();
-    frame.restore(sys.particles);
-  }
-  const std::uint64_t rebuilds0 = sys.rebuilds;
-  for (auto _ : state) {
-    sys.step();
-    frame.restore(sys.particles);
-    benchmark::ClobberMemory();
-  }
-  const auto n_disc = static_cast<double>(sys.particles.size());
-  const auto n_pair = static_cast<double>(sys.contacts.size());
-  state.counters["discs/s"] = per_second(n_disc);  // disc-cycles per second
-  state.counters["s/pair"] = seconds_per(n_pair);
-  state.counters["pairs"] = n_pair;
-  state.counters["touching"] =
-      static_cast<double>(sys.contacts.touching_count(0, sys.contacts.size()));
-  state.counters["held"] = static_cast<double>(frame.ids.size());
-  state.counters["rebuilds/cycle"] = benchmark::Counter(
-      static_cast<double>(sys.rebuilds - rebuilds0), benchmark::Counter::kAvgIterations);
+  time_cycles(state, *pk, alpha, kernel, held);
 }
 BENCHMARK(BM_system_step)
     ->ArgNames({"alpha", "fast", "threads", "frame"})

@@ -96,9 +96,9 @@ BENCHMARK(BM_proto_pair_forces)
     ->UseRealTime()->Apply(spread_statistics)
     ->Unit(benchmark::kMicrosecond);
 
-// Gather prototypes against gather_forces(). arg 0 variant (0 library gather_forces, 1 branchless,
-// 2 packed records), arg 1 threads. "mismatch": doubles of fx, fy, torque differing in any bit
-// from gather_forces().
+// Gather prototypes against gather_forces(). arg 0 variant (0 library gather_forces, which is the
+// branch-free prototype since 4d32cb3; 2 packed records), arg 1 threads. "mismatch": doubles of
+// fx, fy, torque differing in any bit from gather_forces().
 void BM_proto_gather(benchmark::State& state) {
   const Prepared* prep = prepared_or_skip(state);
   if (!prep) return;
@@ -109,7 +109,6 @@ void BM_proto_gather(benchmark::State& state) {
   pack_gather_records(cl, rec);
   auto run = [&](Particles& p) {
     switch (variant) {
-      case 1: proto_gather_branchless(p, cl); break;
       case 2: proto_gather_packed(p, cl, rec); break;
       default: gather_forces(p, cl); break;
     }
@@ -132,7 +131,7 @@ void BM_proto_gather(benchmark::State& state) {
 }
 BENCHMARK(BM_proto_gather)
     ->ArgNames({"variant", "threads"})
-    ->ArgsProduct({{0, 1, 2}, {1, 2}})
+    ->ArgsProduct({{0, 2}, {1, 2}})
     ->UseRealTime()->Apply(spread_statistics)
     ->Unit(benchmark::kMicrosecond);
 
@@ -169,7 +168,7 @@ void BM_proto_cycle(benchmark::State& state) {
     }
     moved = std::max(moved, d2);
     proto_pair_forces(sp.specimen, v, p, cl, 0, cl.size(), sp.dt);
-    proto_gather_branchless(p, cl);
+    gather_forces(p, cl);  // the branch-free prototype, folded in
     leapfrog(p, sp.dt, 0.0);
     frame.restore(p);
     benchmark::ClobberMemory();

@@ -29,7 +29,6 @@
 namespace mdem::bench {
 namespace {
 
-constexpr int warmup_cycles = 10;  // the first does the initial build
 constexpr double alpha = 5.0;      // -, rolling on: the cycle compared with LAMMPS's model b2
 
 struct Size {
@@ -58,34 +57,7 @@ void BM_system_step_scaled(benchmark::State& state) {
     return;
   }
   use_threads(state, static_cast<int>(state.range(1)));
-  System sys;
-  sys.particles = pk->particles;
-  sys.params = table1_system(alpha, Kernel::fast);
-  const Frame frame = edge_frame(*pk, sys.params.skin);
-  frame.restore(sys.particles);
-  sys.invalidate();
-  for (int k = 0; k < warmup_cycles; ++k) {
-    sys.step();
-    frame.restore(sys.particles);
-  }
-  const std::uint64_t rebuilds0 = sys.rebuilds;
-  for (auto _ : state) {
-    sys.step();
-    frame.restore(sys.particles);
-    benchmark::ClobberMemory();
-  }
-  const auto n_disc = static_cast<double>(sys.particles.size());
-  const auto n_pair = static_cast<double>(sys.contacts.size());
-  state.counters["discs"] = n_disc;
-  state.counters["pairs"] = n_pair;
-  state.counters["discs/s"] = per_second(n_disc);           // disc-cycles per second
-  state.counters["s/disc"] = seconds_per(n_disc);           // s per disc-cycle
-  state.counters["s/pair"] = seconds_per(n_pair);
-  state.counters["touching"] =
-      static_cast<double>(sys.contacts.touching_count(0, sys.contacts.size()));
-  state.counters["held"] = static_cast<double>(frame.ids.size());
-  state.counters["rebuilds/cycle"] = benchmark::Counter(
-      static_cast<double>(sys.rebuilds - rebuilds0), benchmark::Counter::kAvgIterations);
+  time_cycles(state, *pk, alpha, Kernel::fast, true);
 }
 
 // Registered by hand: the timed cycle count differs per N (Iterations() is per registration).

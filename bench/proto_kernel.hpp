@@ -27,40 +27,7 @@ inline void proto_pair_forces(const ContactParams& p, LawVariant v, const Partic
 
 namespace mdem::bench {
 
-/// Gather prototype 1: gather_forces() with raw __restrict pointers and without the branch on the
-/// side of the disc (a sign and a select instead). Same sums in the same order: bitwise equal
-/// (x + (-v) == x - v in IEEE arithmetic).
-inline void proto_gather_branchless(Particles& parts, const ContactList& cl) {
-  const auto np = static_cast<std::ptrdiff_t>(parts.size());
-#pragma omp parallel
-  {
-    const std::uint32_t* __restrict start = cl.gather_start.data();
-    const std::uint32_t* __restrict entry = cl.gather_entry.data();
-    const double* __restrict cfx = cl.fx.data();
-    const double* __restrict cfy = cl.fy.data();
-    const double* __restrict cti = cl.torque_i.data();
-    const double* __restrict ctj = cl.torque_j.data();
-    double* __restrict pfx = parts.fx.data();
-    double* __restrict pfy = parts.fy.data();
-    double* __restrict ptq = parts.torque.data();
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t k = 0; k < np; ++k) {
-      double fx = 0.0, fy = 0.0, tq = 0.0;
-      const std::uint32_t e1 = start[k + 1];
-      for (std::uint32_t e = start[k]; e < e1; ++e) {
-        const std::uint32_t c = entry[e] >> 1;
-        const bool is_j = (entry[e] & 1u) != 0;
-        const double sign = is_j ? 1.0 : -1.0;
-        fx += sign * cfx[c];
-        fy += sign * cfy[c];
-        tq += is_j ? ctj[c] : cti[c];
-      }
-      pfx[k] = fx;
-      pfy[k] = fy;
-      ptq[k] = tq;
-    }
-  }
-}
+// (Gather prototype 1, the branch-free gather, is gather_forces() itself since 4d32cb3.)
 
 /// Gather prototype 2: the contact pass also writes, per contact, one 32-byte record
 /// {fx, fy, torque_i, torque_j} (here copied from the ContactList's arrays outside the timed
