@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "app_support.hpp"
 #include "biaxial_run.hpp"
@@ -123,28 +124,32 @@ TEST(BiaxialRun, SmallSpecimenConsolidatesAndShearsWithSensibleNumbers) {
   fs::remove_all(dir);
 }
 
+namespace {
+// Runs the small scene with `set` (3000 compression cycles, its own reference cache) into
+// dir/out<tag>; returns its history.csv and final.state.
+std::pair<std::string, std::string> run_small(const fs::path& dir, int tag, const std::string& set) {
+  const Scene sc = small_scene({set, "run.cache=\"" + (dir / ("cache" + std::to_string(tag))).string() + "\"",
+                                "loading.cycles=3000"});
+  RunOptions opt;
+  opt.out = dir / ("out" + std::to_string(tag));
+  opt.progress = 0;
+  opt.scene_text = to_toml(sc);
+  EXPECT_EQ(run_scene(sc, opt), 0);
+  return {slurp(opt.out / "history.csv"), slurp(opt.out / "final.state")};
+}
+}  // namespace
+
 TEST(BiaxialRun, OneAndTwoThreadsGiveBitIdenticalRuns) {
   const fs::path dir = fresh_dir("threads");
   const auto threshold = parallel_threshold;
   parallel_threshold = 0;  // thread every loop, even for this small specimen
-  std::string hist[2], state[2];
-  for (int t = 0; t < 2; ++t) {
-    const Scene sc = small_scene({"run.threads=" + std::to_string(t + 1),
-                                  "run.cache=\"" + (dir / ("cache" + std::to_string(t))).string() + "\"",
-                                  "loading.cycles=3000"});
-    RunOptions opt;
-    opt.out = dir / ("out" + std::to_string(t));
-    opt.progress = 0;
-    opt.scene_text = to_toml(sc);
-    ASSERT_EQ(run_scene(sc, opt), 0);
-    hist[t] = slurp(opt.out / "history.csv");
-    state[t] = slurp(opt.out / "final.state");
-  }
+  const auto one = run_small(dir, 0, "run.threads=1");
+  const auto two = run_small(dir, 1, "run.threads=2");
   omp_set_num_threads(omp_get_num_procs());
   parallel_threshold = threshold;
-  EXPECT_FALSE(hist[0].empty());
-  EXPECT_EQ(hist[0], hist[1]);
-  EXPECT_EQ(state[0], state[1]);
+  EXPECT_FALSE(one.first.empty());
+  EXPECT_EQ(one.first, two.first);    // history.csv
+  EXPECT_EQ(one.second, two.second);  // final.state
   fs::remove_all(dir);
 }
 
@@ -153,23 +158,13 @@ TEST(BiaxialRun, SkinDoesNotChangeTheRun) {
   // arrays (sorted at each rebuild); nothing that feeds back into the motion may depend on that
   // order: the preparation's servo and equilibrium checks read the stress, the unbalanced force
   // and the membrane offsets, which are summed in id and key order. The whole run, preparation
-  // included (each skin prepares its own reference assembly), must give the same history.csv.
+  // included (each skin prepares its own reference assembly), must give the same history.csv
+  // (final.state keeps the arrays in their order, which differs).
   const fs::path dir = fresh_dir("skin");
-  std::string hist[2];
-  const char* skins[2] = {"1.0e-3", "2.5e-3"};
-  for (int t = 0; t < 2; ++t) {
-    const Scene sc = small_scene({std::string("neighbour.skin=") + skins[t],
-                                  "run.cache=\"" + (dir / ("cache" + std::to_string(t))).string() + "\"",
-                                  "loading.cycles=3000"});
-    RunOptions opt;
-    opt.out = dir / ("out" + std::to_string(t));
-    opt.progress = 0;
-    opt.scene_text = to_toml(sc);
-    ASSERT_EQ(run_scene(sc, opt), 0);
-    hist[t] = slurp(opt.out / "history.csv");
-  }
-  EXPECT_FALSE(hist[0].empty());
-  EXPECT_EQ(hist[0], hist[1]);
+  const auto narrow = run_small(dir, 0, "neighbour.skin=1.0e-3");
+  const auto wide = run_small(dir, 1, "neighbour.skin=2.5e-3");
+  EXPECT_FALSE(narrow.first.empty());
+  EXPECT_EQ(narrow.first, wide.first);
   fs::remove_all(dir);
 }
 
