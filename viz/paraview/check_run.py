@@ -23,6 +23,9 @@ from paraview import servermanager
 from paraview.simple import (ColorBy, CreateView, GetColorTransferFunction, GetScalarBar, Hide,
                              OpenDataFile, Render, ResetCamera, SaveScreenshot, Show, Text)
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from open_run import show_discs  # noqa: E402  (one set-up of the disc representation for both scripts)
+
 T0 = time.time()
 # diverging colour maps with a fixed range +-value (the paper's classes: 10 deg, 3 %), so that a few
 # outliers do not wash the picture out; other arrays span their data range
@@ -115,19 +118,6 @@ def check_series(label, reader, wanted, field_wanted, kind):
                 check(n == npts, "%s t = %g: same number of discs as the first step" % (label, t))
             npts = n
     return times
-
-
-def show_discs(reader, view):
-    """The discs at their true radius: the Point Gaussian representation, a flat circle per point
-    of radius `radius` (m) (ten times faster than sphere glyphs in Mesa; the same pixels)."""
-    d = Show(reader, view)
-    d.SetRepresentationType("Point Gaussian")
-    d.ShaderPreset = "Plain circle"
-    d.ScaleByArray = 1
-    d.SetScaleArray = ["POINTS", "radius"]
-    d.UseScaleFunction = 0            # the array's value is the radius
-    d.GaussianRadius = 1.0
-    return d
 
 
 def fit_camera(view, source, t):

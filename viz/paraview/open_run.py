@@ -25,6 +25,19 @@ from paraview.simple import (ColorBy, GetActiveViewOrCreate, GetAnimationScene, 
                              RenameSource, SaveScreenshot, SaveState, SetActiveSource, Show)
 
 
+def show_discs(reader, view):
+    """The discs at their true radius: the Point Gaussian representation, a flat circle per point
+    of radius `radius` (m) (ten times faster than sphere glyphs in Mesa; the same pixels)."""
+    d = Show(reader, view)
+    d.SetRepresentationType("Point Gaussian")
+    d.ShaderPreset = "Plain circle"
+    d.ScaleByArray = 1
+    d.SetScaleArray = ["POINTS", "radius"]
+    d.UseScaleFunction = 0            # the array's value is the radius
+    d.GaussianRadius = 1.0
+    return d
+
+
 def _glyphs(reader):
     """Sphere glyphs of radius `radius`: geometry, for filters or export (slower to draw)."""
     g = Glyph(Input=reader, GlyphType="Sphere")
@@ -79,14 +92,8 @@ def open_run(run, colour="rotation_deg", limit_deg=20.0, size=None, glyphs=False
         shown.Ambient = 1.0           # flat colours: the value, not the lighting
         shown.Diffuse = 0.0
     else:
-        discs = particles             # a flat circle of radius `radius` (m) per point
-        shown = Show(particles, view)
-        shown.SetRepresentationType("Point Gaussian")
-        shown.ShaderPreset = "Plain circle"
-        shown.ScaleByArray = 1
-        shown.SetScaleArray = ["POINTS", "radius"]
-        shown.UseScaleFunction = 0    # the array's value is the radius
-        shown.GaussianRadius = 1.0
+        discs = particles
+        shown = show_discs(particles, view)
     ColorBy(shown, ("POINTS", colour))
     lut = GetColorTransferFunction(colour)
     if colour.startswith("rotation"):
