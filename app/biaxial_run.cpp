@@ -37,6 +37,8 @@ RollingLever lever_of(const std::string& s) {
   if (s == "min_radius") return RollingLever::min_radius;
   if (s == "contact_width") return RollingLever::contact_width;
   if (s == "effective_radius") return RollingLever::effective_radius;
+  if (s == "contact_chord") return RollingLever::contact_chord;
+  if (s == "fixed") return RollingLever::fixed;
   return RollingLever::mean_radius;
 }
 
@@ -52,6 +54,7 @@ ContactParams specimen_law(const Scene& s) {
   c.alpha = s.contact.alpha;
   c.moment_cohesion = s.contact.moment_cohesion;
   c.lever = lever_of(s.contact.rolling_lever);
+  c.rolling_length = s.contact.rolling_length;
   return c;
 }
 
@@ -82,6 +85,7 @@ std::string reference_key(const Scene& s) {
   k.contact.alpha = d.contact.alpha;
   k.contact.moment_cohesion = d.contact.moment_cohesion;
   k.contact.rolling_lever = d.contact.rolling_lever;
+  k.contact.rolling_length = d.contact.rolling_length;
   k.wall.alpha = d.wall.alpha;
   k.loading.cycles = d.loading.cycles;
   k.loading.axial_strain = d.loading.axial_strain;

@@ -61,7 +61,9 @@ const std::array kFields = {
     MDEM_FIELD(contact, alpha, "-", "rolling resistance coefficient (0: free rolling)"),
     MDEM_FIELD(contact, moment_cohesion, "N m", "rolling cohesive moment M_c"),
     MDEM_FIELD(contact, rolling_lever, "",
-               "B: \"mean_radius\" | \"min_radius\" | \"effective_radius\" (R*) | \"contact_width\""),
+               "B: \"mean_radius\" | \"min_radius\" | \"effective_radius\" (R*) | \"contact_width\" "
+               "(2 sqrt(R* delta)) | \"contact_chord\" (2 sqrt(2 R* delta)) | \"fixed\" (rolling_length)"),
+    MDEM_FIELD(contact, rolling_length, "m", "B of every contact when rolling_lever = \"fixed\""),
 
     MDEM_FIELD(wall, mu, "-", "platen friction"),
     MDEM_FIELD(wall, alpha, "-", "rolling resistance at the platens (B = r)"),
@@ -628,7 +630,12 @@ void validate(const Scene& s) {
   non_negative("contact.cohesion", c.cohesion);
   non_negative("contact.alpha", c.alpha);
   non_negative("contact.moment_cohesion", c.moment_cohesion);
-  one_of("contact.rolling_lever", c.rolling_lever, {"mean_radius", "min_radius", "effective_radius", "contact_width"});
+  one_of("contact.rolling_lever", c.rolling_lever,
+         {"mean_radius", "min_radius", "effective_radius", "contact_width", "contact_chord", "fixed"});
+  non_negative("contact.rolling_length", c.rolling_length);
+  if (c.rolling_lever == "fixed" && !(c.rolling_length > 0.0))
+    fail("contact.rolling_length", "must be positive when contact.rolling_lever = \"fixed\", got " +
+                                       fmt(c.rolling_length));
 
   non_negative("wall.mu", s.wall.mu);
   non_negative("wall.alpha", s.wall.alpha);

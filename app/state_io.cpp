@@ -20,9 +20,9 @@ using binary::Writer;
 using binary::fnv1a;
 
 constexpr binary::Kind state_kind{"MDEMSTAT", "state file"};
-constexpr std::uint32_t format_version = 1;
+constexpr std::uint32_t format_version = 2;  // 2: ContactParams::rolling_length
 constexpr binary::Kind checkpoint_kind{"MDEMCKPT", "checkpoint"};
-constexpr std::uint32_t checkpoint_version = 1;
+constexpr std::uint32_t checkpoint_version = 2;  // 2: ContactParams::rolling_length
 
 void put_law(Writer& w, const ContactParams& c) {
   static_assert(std::is_standard_layout_v<ContactParams>);
@@ -40,7 +40,8 @@ void put_law(Writer& w, const ContactParams& c) {
   put(offsetof(ContactParams, alpha), c.alpha);
   put(offsetof(ContactParams, moment_cohesion), c.moment_cohesion);
   put(offsetof(ContactParams, lever), c.lever);
-  static_assert(sizeof(ContactParams) == 9 * sizeof(double) + 8, "a new ContactParams field: add it above");
+  put(offsetof(ContactParams, rolling_length), c.rolling_length);
+  static_assert(sizeof(ContactParams) == 10 * sizeof(double) + 8, "a new ContactParams field: add it above");
   w.pod(out);
 }
 

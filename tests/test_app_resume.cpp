@@ -172,7 +172,7 @@ TEST(Resume, BadCheckpointsAndChangedScenesAreRefusedAndNothingIsWritten) {
          b[8] = 9;
          write_file(d / "checkpoint.state", b);
        },
-       "format version 9, this mdem reads version 1"},
+       "format version 9, this mdem reads version 2"},
       {"changed scene",
        [&](const fs::path& d) {
          std::string s = slurp(d / "scene.toml");

@@ -320,6 +320,36 @@ TEST(ContactLawShear, DashpotOnlyWhileSticking) {
 // ---------------------------------------------------------------------------------------------
 // rolling
 
+TEST(ContactLawRolling, ChordLeverIsTheIntersectionChordOfTheTwoCircles) {
+  // contact_chord = 2 sqrt(2 R* delta) is the chord through the two intersection points of the
+  // discs' circles to first order in delta: the exact chord 2 a, from a^2 = r_i^2 - x^2 with
+  // x = (d^2 + r_i^2 - r_j^2)/(2 d) the distance from centre i to the chord, differs by a relative
+  // O(delta/R*); contact_width = 2 sqrt(R* delta) is that chord over sqrt(2)
+  for (const auto& [r_i, r_j] : {std::pair{4e-3, 4e-3}, std::pair{4e-3, 6e-3}, std::pair{6e-3, 5e-3},
+                                 std::pair{4e-3, 0.1}}) {
+    const double r_eff = r_i * r_j / (r_i + r_j);
+    for (const double delta : {1e-7, 1e-6, 1.3e-5, 1e-4}) {
+      const double d = r_i + r_j - delta;
+      const double x = (d * d + r_i * r_i - r_j * r_j) / (2.0 * d);
+      const double exact = 2.0 * std::sqrt(r_i * r_i - x * x);  // m
+      const double chord = rolling_lever(RollingLever::contact_chord, r_i, r_j, delta);
+      const double width = rolling_lever(RollingLever::contact_width, r_i, r_j, delta);
+      // the series: a^2 = 2 R* delta (1 - delta (...)/R*), so |chord/exact - 1| <= delta/R*;
+      // plus the rounding of the exact formula (r_i^2 - x^2 cancels: ~ eps r^2/a^2)
+      const double tol = delta / r_eff + 8.0 * eps * r_i * r_i / (0.25 * exact * exact);
+      EXPECT_NEAR(chord / exact, 1.0, tol) << r_i << " " << r_j << " " << delta;
+      EXPECT_NEAR(width * std::sqrt(2.0), chord, 4.0 * eps * chord);
+      if (delta < 1e-5 * r_eff) {  // at small overlaps the difference is well inside the tolerance
+        EXPECT_NEAR(chord / exact, 1.0, 1e-4);
+      }
+    }
+  }
+  // an open contact has no contact surface; the radius levers do not depend on the overlap
+  EXPECT_EQ(rolling_lever(RollingLever::contact_chord, 4e-3, 5e-3, -1e-6), 0.0);
+  EXPECT_EQ(rolling_lever(RollingLever::fixed, 4e-3, 5e-3, 1e-5, 2.5e-4), 2.5e-4);
+  EXPECT_EQ(rolling_lever(RollingLever::fixed, 4e-3, 6e-3, -1e-5, 2.5e-4), 2.5e-4);
+}
+
 TEST(ContactLawRolling, SpringCapAndElasticUnloadingForEveryLever) {
   const double r_i = 4.0e-3, r_j = 6.0e-3, delta = 1.0e-5, dt = 1.0e-5, m = 0.1;
   const double r_eff = r_i * r_j / (r_i + r_j);
@@ -327,10 +357,13 @@ TEST(ContactLawRolling, SpringCapAndElasticUnloadingForEveryLever) {
     RollingLever lever;
     double b;  // m, expected B
   };
-  const std::array<Case, 4> cases{{{RollingLever::mean_radius, 0.5 * (r_i + r_j)},
+  const double length = 3.7e-4;  // m, the fixed lever's B
+  const std::array<Case, 6> cases{{{RollingLever::mean_radius, 0.5 * (r_i + r_j)},
                                    {RollingLever::min_radius, r_i},
                                    {RollingLever::effective_radius, r_eff},
-                                   {RollingLever::contact_width, 2.0 * std::sqrt(r_eff * delta)}}};
+                                   {RollingLever::contact_width, 2.0 * std::sqrt(r_eff * delta)},
+                                   {RollingLever::contact_chord, 2.0 * std::sqrt(2.0 * r_eff * delta)},
+                                   {RollingLever::fixed, length}}};
   for (const double m_c : {0.0, 0.02}) {
     for (const Case& cs : cases) {
       ContactParams law = no_damping(ContactParams{});
@@ -338,9 +371,10 @@ TEST(ContactLawRolling, SpringCapAndElasticUnloadingForEveryLever) {
       law.alpha = 1.0;
       law.moment_cohesion = m_c;
       law.lever = cs.lever;
+      law.rolling_length = length;
       const double d = r_i + r_j - delta;
       ContactGeometry g = disc_disc_geometry(0.0, 0.0, 0.0, 0.0, 0.0, r_i, m, 0.0, d, 0.0, 0.0,
-                                             0.0, r_j, m, law.lever);
+                                             0.0, r_j, m, law.lever, law.rolling_length);
       // geometry B, to the rounding of delta from r_i + r_j - d
       EXPECT_NEAR(g.lever, cs.b, cs.b * 1e-9);
       // the law's own B and delta (checked just above): the cap must match to rounding

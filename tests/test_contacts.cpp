@@ -226,6 +226,8 @@ void reference_against_fast(RollingLever lever, int cycles, std::size_t counts[6
   ref.params.kernel = Kernel::reference;
   ref.params.specimen.lever = lever;
   ref.params.boundary.lever = lever;
+  ref.params.specimen.rolling_length = 4e-4;  // m, used by the fixed lever only
+  ref.params.boundary.rolling_length = 4e-4;
   System fast = ref;
   fast.params.kernel = Kernel::fast;
   const ContactParams& law = ref.params.specimen;
@@ -283,7 +285,9 @@ TEST(ContactsKernels, ReferenceAgreesWithFast) {
   const std::pair<RollingLever, int> runs[] = {{RollingLever::mean_radius, 2000},
                                                {RollingLever::min_radius, 300},
                                                {RollingLever::contact_width, 300},
-                                               {RollingLever::effective_radius, 300}};
+                                               {RollingLever::effective_radius, 300},
+                                               {RollingLever::contact_chord, 300},
+                                               {RollingLever::fixed, 300}};
   for (const auto& [lever, cycles] : runs) {
     std::size_t n[6];
     reference_against_fast(lever, cycles, n);

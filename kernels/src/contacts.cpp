@@ -148,7 +148,7 @@ inline void one_contact(const ContactParams& p, const Particles& s, ContactList&
   const std::uint32_t a = cl.i[c], b = cl.j[c];
   const ContactGeometry g = disc_disc_geometry(
       s.x[a], s.y[a], s.vx[a], s.vy[a], s.omega[a], s.radius[a], 1.0 / s.inv_mass[a], s.x[b],
-      s.y[b], s.vx[b], s.vy[b], s.omega[b], s.radius[b], 1.0 / s.inv_mass[b], p.lever);
+      s.y[b], s.vx[b], s.vy[b], s.omega[b], s.radius[b], 1.0 / s.inv_mass[b], p.lever, p.rolling_length);
   ContactHistory h{cl.u_s[c], cl.theta_r[c]};
   const ContactResult r = contact_law<V>(p, g, h, dt);
   cl.u_s[c] = h.u_s;
@@ -181,7 +181,8 @@ void reference_pass(const ContactParams& p, const Particles& s, ContactList& cl,
 template <LawVariant V>
 void fast_pass(const ContactParams& p, const Particles& s, ContactList& cl, std::size_t begin,
                std::size_t end, double dt) {
-  const bool reff = p.lever == RollingLever::contact_width || p.lever == RollingLever::effective_radius;
+  const bool reff = p.lever == RollingLever::contact_width || p.lever == RollingLever::effective_radius ||
+                    p.lever == RollingLever::contact_chord;
   if constexpr (V.rolling) {
     if (reff) return detail::fast_pass_simd<V, true>(p, s, cl, begin, end, dt);
   }

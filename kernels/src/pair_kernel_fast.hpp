@@ -81,6 +81,8 @@ void fast_pass_simd(const ContactParams& p, const Particles& s, ContactList& cl,
   const double lever_min = p.lever == RollingLever::min_radius ? 1.0 : 0.0;
   const double lever_width = p.lever == RollingLever::contact_width ? 1.0 : 0.0;
   const double lever_eff = p.lever == RollingLever::effective_radius ? 1.0 : 0.0;
+  const double lever_chord = p.lever == RollingLever::contact_chord ? 1.0 : 0.0;
+  const double lever_fixed = p.lever == RollingLever::fixed ? p.rolling_length : 0.0;
 
   // static blocks computed by hand into locals: with `omp parallel for simd` the loop bounds live
   // in memory that the uint8_t store may alias, and clang then gives up ("could not determine
@@ -151,11 +153,13 @@ void fast_pass_simd(const ContactParams& p, const Particles& s, ContactList& cl,
     double tr = 0.0, mom = 0.0;
     bool rslip = false;
     if constexpr (V.rolling) {
-      double lever = lever_mean * (0.5 * (ri + rj)) + lever_min * (ri < rj ? ri : rj);
+      double lever = lever_mean * (0.5 * (ri + rj)) + lever_min * (ri < rj ? ri : rj) + lever_fixed;
       if constexpr (ReffLever) {
         const double r_eff = ri * rj / (ri + rj);
-        const double width = delta > 0.0 ? 2.0 * std::sqrt(r_eff * (delta > 0.0 ? delta : 0.0)) : 0.0;
-        lever = lever + lever_width * width + lever_eff * r_eff;
+        const double d_pos = delta > 0.0 ? delta : 0.0;
+        const double width = delta > 0.0 ? 2.0 * std::sqrt(r_eff * d_pos) : 0.0;
+        const double chord = delta > 0.0 ? 2.0 * std::sqrt(2.0 * r_eff * d_pos) : 0.0;
+        lever = lever + lever_width * width + lever_eff * r_eff + lever_chord * chord;
       }  // exact: the other terms are +0
       const double wr = wi - wj;
       tr = tr_[c] + wr * dt;

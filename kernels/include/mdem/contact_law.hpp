@@ -20,10 +20,13 @@ namespace mdem {
 
 /// The contact's rolling length scale B in the rolling slider |M| <= alpha B e_n + M_c.
 enum class RollingLever : std::uint8_t {
-  mean_radius,    // (r_i + r_j)/2 (default; the classic rolling-friction coefficient)
-  min_radius,     // min(r_i, r_j)
-  contact_width,  // 2 sqrt(r_eff delta), r_eff = r_i r_j/(r_i + r_j)
-  effective_radius,  // R* = r_i r_j/(r_i + r_j) (half of mean_radius for equal discs)
+  mean_radius,       // (r_i + r_j)/2 (the classic rolling-friction coefficient)
+  min_radius,        // min(r_i, r_j)
+  contact_width,     // 2 sqrt(R* delta): the Hertz-like width, R* = r_i r_j/(r_i + r_j)
+  effective_radius,  // R* (half of mean_radius for equal discs)
+  contact_chord,     // 2 sqrt(2 R* delta): the chord of the two overlapping circles (to O(delta))
+  fixed,             // ContactParams::rolling_length, the same for every contact (eta = alpha B
+                     // a constant, like mu)
 };
 
 struct ContactParams {
@@ -37,6 +40,7 @@ struct ContactParams {
   double alpha = 0.0;              // -, rolling-resistance coefficient (0: free rolling)
   double moment_cohesion = 0.0;    // N m, rolling cohesive moment M_c
   RollingLever lever = RollingLever::mean_radius;
+  double rolling_length = 0.0;     // m, B of every contact when lever = fixed
 };
 
 /// What a contact law instance computes. Chosen once per run (or per contact class) from the
@@ -184,8 +188,8 @@ inline double contact_elastic_energy(const ContactParams& p, double delta, const
   return 0.5 * p.kn * d * d + 0.5 * p.ks * h.u_s * h.u_s + 0.5 * p.kr * h.theta_r * h.theta_r;
 }
 
-/// The length scale B for a pair of radii and an overlap, in m.
-inline double rolling_lever(RollingLever lever, double r_i, double r_j, double delta) {
+/// The length scale B for a pair of radii and an overlap, in m (`length`: the fixed lever's).
+inline double rolling_lever(RollingLever lever, double r_i, double r_j, double delta, double length = 0.0) {
   switch (lever) {
     case RollingLever::min_radius: return r_i < r_j ? r_i : r_j;
     case RollingLever::effective_radius: return r_i * r_j / (r_i + r_j);
@@ -193,6 +197,11 @@ inline double rolling_lever(RollingLever lever, double r_i, double r_j, double d
       const double r_eff = r_i * r_j / (r_i + r_j);
       return delta > 0.0 ? 2.0 * std::sqrt(r_eff * delta) : 0.0;
     }
+    case RollingLever::contact_chord: {
+      const double r_eff = r_i * r_j / (r_i + r_j);
+      return delta > 0.0 ? 2.0 * std::sqrt(2.0 * r_eff * delta) : 0.0;
+    }
+    case RollingLever::fixed: return length;
     case RollingLever::mean_radius:
     default: return 0.5 * (r_i + r_j);
   }
@@ -210,7 +219,7 @@ inline double effective_mass(double mi, double mj) {
 inline ContactGeometry disc_disc_geometry(double xi, double yi, double vxi, double vyi, double wi,
                                           double ri, double mi, double xj, double yj, double vxj,
                                           double vyj, double wj, double rj, double mj,
-                                          RollingLever lever) {
+                                          RollingLever lever, double rolling_length = 0.0) {
   ContactGeometry g;
   const double dx = xj - xi, dy = yj - yi;
   const double dist = std::sqrt(dx * dx + dy * dy);
@@ -225,7 +234,7 @@ inline ContactGeometry disc_disc_geometry(double xi, double yi, double vxi, doub
   g.omega_i = wi;
   g.omega_j = wj;
   g.m_eff = effective_mass(mi, mj);
-  g.lever = rolling_lever(lever, ri, rj, g.delta);
+  g.lever = rolling_lever(lever, ri, rj, g.delta, rolling_length);
   return g;
 }
 
