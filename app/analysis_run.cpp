@@ -128,7 +128,9 @@ AnalysisResult analyse_run(const fs::path& dir, const Scene::Analysis& opt,
                                       : (L.thickness > 0 ? 0.5 * L.thickness : 4.0 * res.d50);
   log(fmt("analysis: main shear band at %.1f deg from the horizontal", L.angle) +
       fmt(" (inclination %.1f deg)", L.inclination) + fmt(", thickness %.1f d50", L.thickness / res.d50) +
-      fmt(", contrast %.2f", L.contrast) + fmt("; observation bands %.1f d50 wide", res.band_width / res.d50));
+      fmt(", contrast %.2f", L.contrast) + fmt("; observation bands %.1f d50 wide", res.band_width / res.d50) +
+      (opt.band_length > 0 ? fmt(", %.1f d50 long", opt.band_length) : std::string(", through the specimen")));
+  res.band_length = opt.band_length * res.d50;
 
   // band membership and distance, fixed at the final stage
   const int nb = static_cast<int>(opt.bands);
@@ -139,7 +141,7 @@ AnalysisResult analyse_run(const fs::path& dir, const Scene::Analysis& opt,
     if (!last.inner(id)) continue;
     const double d = L.distance(last.x[id], last.y[id]);
     dist[id] = d / res.d50;
-    band[id] = analysis::band_index(d, res.band_width, nb);
+    band[id] = analysis::band_index(d, L.along(last.x[id], last.y[id]), res.band_width, res.band_length, nb);
     if (band[id] > 0) ++res.band_discs[static_cast<std::size_t>(band[id] - 1)];
   }
 
@@ -303,6 +305,7 @@ AnalysisResult analyse_run(const fs::path& dir, const Scene::Analysis& opt,
      << "  \"contrast\": " << L.contrast << ",\n"
      << "  \"d50_m\": " << res.d50 << ",\n"
      << "  \"band_width_m\": " << res.band_width << ",\n"
+     << "  \"band_length_m\": " << res.band_length << ",\n"
      << "  \"bands\": " << nb << ",\n"
      << "  \"band_discs\": [";
   for (std::size_t b = 0; b < res.band_discs.size(); ++b) js << (b ? ", " : "") << res.band_discs[b];

@@ -27,6 +27,7 @@ struct AnalysisResult {
   double d50 = 0;               // m
   double neighbour_radius = 0;  // m
   double band_width = 0;        // m, of each observation band
+  double band_length = 0;       // m, of each observation band along the main band (0: unbounded)
   analysis::BandLine band;      // the main shear band at the final stage
   std::vector<std::size_t> band_discs;  // discs in bands 1..n
 };

@@ -604,6 +604,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   int snapshot = static_cast<int>(ls.snapshots);  // number of the next snapshot (particles_NNNN.vtu, stages/frame_NNNN.bin)
   const auto t_comp = Clock::now();
   double peak_ratio = ls.peak_ratio, eps_at_peak = ls.eps_at_peak, max_membrane_share = ls.max_membrane_share;
+  double peak_boundary = ls.peak_boundary_ratio, eps_at_boundary_peak = ls.eps_at_boundary_peak;
   BiaxialMeasures last{};
   // the loop variables as they are once `done` compression cycles are done: a checkpoint's
   auto loop_state = [&](std::int64_t done) {
@@ -612,6 +613,8 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
     s.next_stage = static_cast<std::int64_t>(next_stage);
     s.peak_ratio = peak_ratio;
     s.eps_at_peak = eps_at_peak;
+    s.peak_boundary_ratio = peak_boundary;
+    s.eps_at_boundary_peak = eps_at_boundary_peak;
     s.max_membrane_share = max_membrane_share;
     s.snapshots = snaps.count();
     s.last_snapshot_time = snaps.last_time();
@@ -655,11 +658,17 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
       }
       const double total_load = m.platen_load + m.membrane_load;
       const double share = total_load > 0 ? std::abs(m.membrane_load) / total_load : 0.0;
+      // the axial stress the platens apply to the specimen over the pressure the membranes apply
+      const double boundary_ratio = platens ? m.platen_stress / p0 : 0.0;
+      if (boundary_ratio > peak_boundary) {
+        peak_boundary = boundary_ratio;
+        eps_at_boundary_peak = eps11;
+      }
       max_membrane_share = std::max(max_membrane_share, share);
       const double t = static_cast<double>(sys.cycle - c0) * sc.time.dt;
       if (record)
         history.row({static_cast<double>(sys.cycle - c0), t, eps11, epsv, m.sigma(1, 1), m.sigma(0, 0),
-                     m.sigma(1, 0), m.sigma(0, 1), ratio, m.platen_stress, m.couple(0), m.couple(1),
+                     m.sigma(1, 0), m.sigma(0, 1), ratio, m.platen_stress, boundary_ratio, m.couple(0), m.couple(1),
                      m.coordination, m.sliding_fraction, m.rolling_slip_fraction, m.kinetic_energy,
                      m.unbalanced_ratio, share, m.area, m.height});
       if (stage || extra) {
@@ -703,6 +712,9 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
       {"reference_from_cache", from_cache},
       {"peak_stress_ratio", peak_ratio},
       {"eps11_at_peak", eps_at_peak},
+      {"peak_boundary_ratio", peak_boundary},
+      {"eps11_at_boundary_peak", eps_at_boundary_peak},
+      {"final_boundary_ratio", platens ? last.platen_stress / p0 : 0.0},
       {"final_stress_ratio", last.sigma(1, 1) / last.sigma(0, 0)},
       {"final_epsv", (a0 - last.area) / a0},
       {"membrane_load_share_max", max_membrane_share},
@@ -728,6 +740,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
                                        {"contrast", an->band.contrast},
                                        {"d50_m", an->d50},
                                        {"band_width_d50", an->band_width / an->d50},
+                                       {"band_length_d50", an->band_length / an->d50},
                                        {"band_discs", discs}});
   }
   // the effective parameters, as in scene.toml
@@ -735,9 +748,9 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   std::ostringstream js;
   js << toml::json_formatter{summary} << '\n';
   out.write_text("summary.json", js.str());
-  log(fmt("done: peak stress ratio %.4f at eps11 = %.4f; membrane load share <= %.3f %%; %.1f s "
-          "(%.0f compression cycles/s)",
-          peak_ratio, eps_at_peak, 100 * max_membrane_share, wall_seconds,
+  log(fmt("done: peak stress ratio %.4f at eps11 = %.4f (boundary ratio %.4f at %.4f); membrane load share "
+          "<= %.3f %%; %.1f s (%.0f compression cycles/s)",
+          peak_ratio, eps_at_peak, peak_boundary, eps_at_boundary_peak, 100 * max_membrane_share, wall_seconds,
           static_cast<double>(cycles - c_start) / comp_seconds));
   // the run is complete: its checkpoint is of no more use
   std::error_code ec;

@@ -62,6 +62,8 @@ StateMeta LoopState::to_meta() const {
           {"next_stage", static_cast<double>(next_stage)},
           {"peak_ratio", peak_ratio},
           {"eps_at_peak", eps_at_peak},
+          {"peak_boundary_ratio", peak_boundary_ratio},
+          {"eps_at_boundary_peak", eps_at_boundary_peak},
           {"max_membrane_share", max_membrane_share},
           {"h0", h0},
           {"a0", a0},
@@ -93,6 +95,8 @@ LoopState LoopState::from_meta(const StateMeta& meta) {
   s.next_stage = count("next_stage");
   s.peak_ratio = get("peak_ratio");
   s.eps_at_peak = get("eps_at_peak");
+  s.peak_boundary_ratio = get("peak_boundary_ratio");
+  s.eps_at_boundary_peak = get("eps_at_boundary_peak");
   s.max_membrane_share = get("max_membrane_share");
   s.h0 = get("h0");
   s.a0 = get("a0");

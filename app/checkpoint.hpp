@@ -60,6 +60,8 @@ struct LoopState {
   std::int64_t next_stage = 0;         // -, index of the next output.stages snapshot
   double peak_ratio = 0.0;             // -, peak sigma11/sigma22 so far
   double eps_at_peak = 0.0;            // -, eps11 at that peak
+  double peak_boundary_ratio = 0.0;    // -, peak boundary ratio (platen stress / p0) so far
+  double eps_at_boundary_peak = 0.0;   // -, eps11 at that peak
   double max_membrane_share = 0.0;     // -, largest membrane share of the axial load so far
   double h0 = 0.0;                     // m, specimen height at the start of compression
   double a0 = 0.0;                     // m^2, specimen area at the start of compression

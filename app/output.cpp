@@ -80,6 +80,9 @@ History::History(const fs::path& file, bool resume)
            {"sigma21", "stress on planes normal to x2, force along x1 [Pa] (x-y)"},
            {"stress_ratio", "sigma11/sigma22 [-]"},
            {"platen_stress", "mean platen load / mean specimen width [Pa]"},
+           {"boundary_ratio",
+            "boundary stress ratio platen_stress / p0 [-]: the axial stress the platens apply to the "
+            "specimen over the lateral pressure the membranes apply"},
            {"couple1", "couple stress m_13 of the inner discs [N/m]"},
            {"couple2", "couple stress m_23 of the inner discs [N/m]"},
            {"coordination", "contacts per inner disc, walls and membranes included [-]"},

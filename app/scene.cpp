@@ -116,6 +116,9 @@ const std::array kFields = {
     MDEM_FIELD(analysis, neighbours, "-", "mean disc centres in the local-strain circle"),
     MDEM_FIELD(analysis, bands, "-", "observation bands across the main shear band (even)"),
     MDEM_FIELD(analysis, band_width, "d50", "width of each observation band (0: half the band thickness)"),
+    MDEM_FIELD(analysis, band_length, "d50",
+               "length of each band along the main band, centred on the specimen (0: the whole "
+               "specimen; = band_width: square cells; = bands x band_width: one square)"),
     MDEM_FIELD(analysis, search_window, "d50", "width of the trial strips of the band search"),
 
     MDEM_FIELD(run, threads, "-", "OpenMP threads (0: all cores)"),
@@ -706,6 +709,7 @@ void validate(const Scene& s) {
     fail("analysis.bands", "must be even (the centre line splits them in halves) and <= 64, got " +
                                std::to_string(an.bands));
   non_negative("analysis.band_width", an.band_width);
+  non_negative("analysis.band_length", an.band_length);
   positive("analysis.search_window", an.search_window);
 
   at_least("run.threads", s.run.threads, 0);

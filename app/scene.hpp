@@ -116,6 +116,8 @@ struct Scene {
     double neighbours = 10.0;       // -, mean disc centres in the local-strain circle
     std::int64_t bands = 8;         // -, observation bands across the main shear band (even)
     double band_width = 0.0;        // d50, width of each observation band (0: half the band thickness)
+    double band_length = 0.0;       // d50, length of each observation band along the main band,
+                                    //   centred on the specimen's centre (0: the whole specimen)
     double search_window = 8.0;     // d50, width of the trial strips of the band search
     friend bool operator==(const Analysis&, const Analysis&) = default;
   } analysis;

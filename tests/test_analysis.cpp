@@ -203,6 +203,18 @@ TEST(BandDetection, ObservationBandNumbering) {
   EXPECT_EQ(analysis::band_index(0.119, 0.03, 8), 8);
   EXPECT_EQ(analysis::band_index(0.121, 0.03, 8), 0);
   EXPECT_EQ(analysis::band_index(0.01, 0.0, 8), 0);
+  // bands of a finite length along the main band: square cells (length = width) across it
+  EXPECT_EQ(analysis::band_index(-0.001, 0.0149, 0.03, 0.03, 8), 4);
+  EXPECT_EQ(analysis::band_index(-0.001, -0.0149, 0.03, 0.03, 8), 4);
+  EXPECT_EQ(analysis::band_index(-0.001, 0.0151, 0.03, 0.03, 8), 0);
+  EXPECT_EQ(analysis::band_index(0.119, -0.0151, 0.03, 0.03, 8), 0);
+  EXPECT_EQ(analysis::band_index(0.119, 0.119, 0.03, 0.24, 8), 8);  // one square of 8 bands
+  EXPECT_EQ(analysis::band_index(0.119, 0.121, 0.03, 0.24, 8), 0);
+  EXPECT_EQ(analysis::band_index(0.05, 1e3, 0.03, 0.0, 8), 6);      // length 0: strips
+  const analysis::BandLine L{.angle = 30, .cx = 1.0, .cy = 2.0, .nx = 0.5, .ny = -std::sqrt(0.75),
+                             .tx = std::sqrt(0.75), .ty = 0.5};
+  EXPECT_NEAR(L.along(1.0 + 3 * L.tx + 2 * L.nx, 2.0 + 3 * L.ty + 2 * L.ny), 3.0, 1e-15);
+  EXPECT_NEAR(L.distance(1.0 + 3 * L.tx + 2 * L.nx, 2.0 + 3 * L.ty + 2 * L.ny), 2.0, 1e-15);
 }
 
 

@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -33,23 +35,35 @@ Scene small_scene(const std::vector<std::string>& extra = {}) {
   return load_scene(source_dir() / "scenes" / "small_biaxial.toml", sets);
 }
 
-/// The numeric rows of a history.csv (comment and header lines dropped).
-std::vector<std::vector<double>> rows(const fs::path& f) {
+/// The numeric rows of a history.csv (comment lines dropped), read by column name.
+struct Table {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> rows;
+  [[nodiscard]] std::size_t col(const std::string& name) const {
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it == names.end()) throw std::runtime_error("history.csv has no column " + name);
+    return static_cast<std::size_t>(it - names.begin());
+  }
+  [[nodiscard]] double at(std::size_t row, const std::string& name) const { return rows.at(row).at(col(name)); }
+  [[nodiscard]] std::size_t size() const { return rows.size(); }
+};
+
+Table rows(const fs::path& f) {
   std::ifstream in(f);
   std::string line;
-  std::vector<std::vector<double>> out;
-  bool header = false;
+  Table out;
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
-    if (!header) {
-      header = true;
+    std::stringstream ss(line);
+    std::string cell;
+    if (out.names.empty()) {
+      while (std::getline(ss, cell, ',')) out.names.push_back(cell);
       continue;
     }
     std::vector<double> r;
-    std::stringstream ss(line);
-    std::string cell;
     while (std::getline(ss, cell, ',')) r.push_back(std::stod(cell));
-    out.push_back(r);
+    EXPECT_EQ(r.size(), out.names.size()) << line;
+    out.rows.push_back(r);
   }
   return out;
 }
@@ -98,29 +112,37 @@ TEST(BiaxialRun, SmallSpecimenConsolidatesAndShearsWithSensibleNumbers) {
   const auto h = rows(opt.out / "history.csv");
   ASSERT_GT(h.size(), 10u);
   const double p0 = sc.loading.confining_pressure;
+  const std::size_t last = h.size() - 1;
   // the reference assembly: sigma11 at p0 (stress_tolerance), sigma22 within lateral_tolerance
-  EXPECT_NEAR(h.front()[4] / p0, 1.0, 2 * sc.preparation.stress_tolerance);
-  EXPECT_NEAR(h.front()[5] / p0, 1.0, sc.preparation.lateral_tolerance);
+  EXPECT_NEAR(h.at(0, "sigma11") / p0, 1.0, 2 * sc.preparation.stress_tolerance);
+  EXPECT_NEAR(h.at(0, "sigma22") / p0, 1.0, sc.preparation.lateral_tolerance);
+  // in equilibrium the boundary stress is the contact average (Bardet & Proubet): the platens'
+  // contacts carry sigma11 x width less the membrane ends' share, to the uncertainty of the width
+  // (the membranes' surface offset: 2 % of this 500-disc specimen's width)
+  const double share = h.at(0, "membrane_load_share");
+  EXPECT_NEAR(h.at(0, "boundary_ratio"), h.at(0, "sigma11") / p0, share + 0.02);
+  for (std::size_t k = 0; k < h.size(); ++k)
+    EXPECT_DOUBLE_EQ(h.at(k, "boundary_ratio"), h.at(k, "platen_stress") / p0) << k;
   // sigma11 rises well above p0: a frictional specimen (mu = 0.49, alpha = 5) reaches a stress
   // ratio above 2 (2D discs, [model-notes 7]: 2-2.6 without rolling resistance, more with it).
   // The contact-based sigma22 never drops below the membranes' p0 (the frictional platens add
   // confinement at the ends, so the volume average is at or above p0).
   double peak = 0, epsv_min = 1, epsv_max = -1;
-  for (const auto& r : h) {
-    EXPECT_GT(r[5] / p0, 0.97) << "sigma22 at eps11 = " << r[2];
-    peak = std::max(peak, r[8]);
-    epsv_min = std::min(epsv_min, r[3]);
-    epsv_max = std::max(epsv_max, r[3]);
+  for (std::size_t k = 0; k < h.size(); ++k) {
+    EXPECT_GT(h.at(k, "sigma22") / p0, 0.97) << "sigma22 at eps11 = " << h.at(k, "eps11");
+    peak = std::max(peak, h.at(k, "stress_ratio"));
+    epsv_min = std::min(epsv_min, h.at(k, "epsv"));
+    epsv_max = std::max(epsv_max, h.at(k, "epsv"));
   }
   EXPECT_GT(peak, 2.0);
   // a dense specimen: compressive first, then dilatant (the paper's Fig. 6)
   EXPECT_GT(epsv_max, 5e-4);
-  EXPECT_LT(h.back()[3], 0.0);
-  EXPECT_LT(h.back()[3], epsv_max - 1e-3);
+  EXPECT_LT(h.at(last, "epsv"), 0.0);
+  EXPECT_LT(h.at(last, "epsv"), epsv_max - 1e-3);
   // axial strain reaches the scene's target at the last row
-  EXPECT_NEAR(h.back()[2], sc.loading.axial_strain, 1e-9);
+  EXPECT_NEAR(h.at(last, "eps11"), sc.loading.axial_strain, 1e-9);
   // the membranes carry a small share of the axial load (about one disc width per end disc)
-  for (const auto& r : h) EXPECT_LT(r[17], 0.12);
+  for (std::size_t k = 0; k < h.size(); ++k) EXPECT_LT(h.at(k, "membrane_load_share"), 0.12);
   fs::remove_all(dir);
 }
 
@@ -256,9 +278,9 @@ TEST(BiaxialRun, ParticleFileInARigidBoxIsCompressed) {
   opt.scene_text = to_toml(sc);
   ASSERT_EQ(run_scene(sc, opt), 0);
   const auto h = rows(opt.out / "history.csv");
-  ASSERT_FALSE(h.empty());
-  EXPECT_NEAR(h.back()[2], 0.01, 1e-9);  // eps11 reached
-  EXPECT_GT(h.back()[4], 1e4);           // the platens load the specimen: sigma11 > 0
+  ASSERT_GT(h.size(), 0u);
+  EXPECT_NEAR(h.at(h.size() - 1, "eps11"), 0.01, 1e-9);  // eps11 reached
+  EXPECT_GT(h.at(h.size() - 1, "sigma11"), 1e4);         // the platens load the specimen: sigma11 > 0
   EXPECT_TRUE(fs::exists(opt.out / "particles_0001.vtu"));
   fs::remove_all(dir);
 }

@@ -370,6 +370,11 @@ int band_index(double d, double width, int n_bands) {
   return k >= 1 && k <= n_bands ? static_cast<int>(k) : 0;
 }
 
+int band_index(double d, double s, double width, double length, int n_bands) {
+  if (length > 0 && !(std::abs(s) <= 0.5 * length)) return 0;
+  return band_index(d, width, n_bands);
+}
+
 std::vector<BandStress> band_stresses(const Frame& f, std::span<const double> areas,
                                       std::span<const int> band, int n_bands, const BandLine& axes,
                                       double d50) {

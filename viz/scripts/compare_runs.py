@@ -4,9 +4,11 @@
     /usr/bin/python3 viz/scripts/compare_runs.py runs/alpha0 runs/alpha1 runs/alpha5 [--json out.json]
 
 Columns (every number from the run's own files):
-  peak        max sigma11/sigma22 (history.csv) and eps11 there
+  peak        max sigma11/sigma22 (history.csv, the contact average) and eps11 there
   drop        (peak - final ratio) / peak
   residual    mean sigma11/sigma22 over eps11 in [3.3, 5.5] %
+  b peak, b drop, b residual
+              the same for the boundary ratio (platen stress / p0, history.csv boundary_ratio)
   turn        eps11 where epsv is largest (compression turns to dilation), epsv at the end
   band        inclination (deg from the horizontal) and thickness (d50) of the main band (band.json)
   rot>10      share of inner discs with |rotation| > 10 deg at the final stage, inside bands 4-5
@@ -44,6 +46,13 @@ def measures(path):
         "epsv_max": float(epsv.max()),
         "epsv_end": float(epsv[-1]),
     }
+    if "boundary_ratio" in h:
+        b = h["boundary_ratio"]
+        kb = int(np.argmax(b))
+        bres = b[(eps >= 0.033) & (eps <= 0.055 + 1e-9)]
+        out.update({"b_peak": float(b[kb]), "b_eps_peak": float(eps[kb]),
+                    "b_drop": float((b[kb] - b[-1]) / b[kb]),
+                    "b_residual": float(bres.mean()) if bres.size else float("nan")})
     if not run.has("band.json"):
         return out
     b = run.band_json
@@ -83,15 +92,21 @@ def main():
     ap.add_argument("--json", help="also write the numbers to this file")
     a = ap.parse_args()
     ms = [measures(p) for p in a.runs]
-    print("| run | α | peak σ11/σ22 | ε11 at peak % | drop % | residual | εv turn at ε11 % | εv end % "
+    print("| run | α | peak σ11/σ22 | ε11 at peak % | drop % | residual | peak σ11ᵇ/p0 | ε11 at peak % | drop % "
+          "| residual | εv turn at ε11 % | εv end % "
           "| band incl. ° | thickness d50 | rot>10° in / out % | dil<−3% in / out % | m̂13 b4, b5 N/m "
           "| m̂13/(σkk d50) b4, b5 | asym b4, b5 % |")
-    print("|" + "---|" * 15)
+    print("|" + "---|" * 19)
+    nan = float("nan")
     for m in ms:
         g = m.get
-        print("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s / %s | %s, %s | %s, %s | %s, %s |" % (
+        print("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s / %s | %s / %s | %s, %s "
+              "| %s, %s | %s, %s |" % (
             m["run"], fmt(g("alpha"), "%g"), fmt(g("peak"), "%.3f"), fmt(100 * g("eps_peak"), "%.2f"),
-            fmt(100 * g("drop"), "%.1f"), fmt(g("residual"), "%.3f"), fmt(100 * g("eps_turn"), "%.2f"),
+            fmt(100 * g("drop"), "%.1f"), fmt(g("residual"), "%.3f"),
+            fmt(g("b_peak", nan), "%.3f"), fmt(100 * g("b_eps_peak", nan), "%.2f"),
+            fmt(100 * g("b_drop", nan), "%.1f"), fmt(g("b_residual", nan), "%.3f"),
+            fmt(100 * g("eps_turn"), "%.2f"),
             fmt(100 * g("epsv_end"), "%.2f"), fmt(g("inclination"), "%.1f"), fmt(g("thickness_d50"), "%.1f"),
             fmt(100 * g("rot10_in", float("nan")), "%.1f"), fmt(100 * g("rot10_out", float("nan")), "%.1f"),
             fmt(100 * g("dil3_in", float("nan")), "%.1f"), fmt(100 * g("dil3_out", float("nan")), "%.1f"),

@@ -87,6 +87,8 @@ struct BandLine {
   double thickness = 0;    // m, full width at half height of the field's profile across the band
   double contrast = 0;     // -, (peak - background)/background of that profile
   [[nodiscard]] double distance(double x, double y) const { return (x - cx) * nx + (y - cy) * ny; }
+  /// m, signed position along the band from (cx, cy), along x2'
+  [[nodiscard]] double along(double x, double y) const { return (x - cx) * tx + (y - cy) * ty; }
 };
 
 struct BandSearch {
@@ -108,6 +110,13 @@ BandLine detect_band(std::span<const double> x, std::span<const double> y, std::
 /// Observation band of a point at signed distance d from the centre line: 1..n_bands across the
 /// band (n_bands/2 | n_bands/2 + 1 on the centre line), each `width` wide; 0 outside.
 int band_index(double d, double width, int n_bands);
+
+/// The same for a band of finite length along the main band: a point at position s along it
+/// (BandLine::along) belongs to a band only when |s| <= length/2. The bands then cover a
+/// rectangle of n_bands x width across and `length` along, centred on (cx, cy): with length =
+/// width, n_bands square cells across the band; with length = n_bands x width, one square.
+/// length <= 0: strips through the whole specimen (band_index above).
+int band_index(double d, double s, double width, double length, int n_bands);
 
 struct BandStress {
   int band = 0;
