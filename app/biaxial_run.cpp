@@ -87,9 +87,8 @@ std::string reference_key(const Scene& s) {
   k.contact.rolling_lever = d.contact.rolling_lever;
   k.contact.rolling_length = d.contact.rolling_length;
   k.wall.alpha = d.wall.alpha;
-  k.loading.cycles = d.loading.cycles;
-  k.loading.axial_strain = d.loading.axial_strain;
-  k.loading.mode = d.loading.mode;
+  k.loading = d.loading;  // only p0 shapes the assembly
+  k.loading.confining_pressure = s.loading.confining_pressure;
   k.tracers = d.tracers;
   k.output = d.output;  // output.checkpoint_every too: checkpoints do not change a trajectory
   k.run = d.run;
@@ -622,19 +621,67 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
     return s;
   };
   const std::int64_t c_start = ls.cycle;
-  for (std::int64_t c = c_start; c <= cycles; ++c) {
+  // loading.mode = "step_relax": the platens close by step_strain h0 at the constant-rate speed,
+  // then hold until the unbalanced-force ratio is below relax_tolerance (checked every
+  // relax_check cycles, at most relax_max_cycles), step after step; a history row, and a stage
+  // snapshot where one is due, at the end of every hold (and at the reference assembly)
+  const bool steps = platens && sc.loading.mode == "step_relax";
+  const std::int64_t n_steps =
+      steps ? static_cast<std::int64_t>(std::llround(sc.loading.axial_strain / sc.loading.step_strain)) : 0;
+  std::int64_t step = ls.step, hold_cycles = ls.hold_cycles, holds_at_max = ls.holds_at_max;
+  bool holding = ls.holding;
+  auto closing = [&] { return h0 - specimen_height(sys); };  // m, platen displacement so far
+  auto step_target = [&](std::int64_t k) {  // m, the closing at the end of step k
+    return k >= n_steps ? sc.loading.axial_strain * h0 : static_cast<double>(k) * sc.loading.step_strain * h0;
+  };
+  auto set_platen_speed = [&](double v_closing) {  // m/s, the two platens together
+    sys.walls[wall_bottom].wall.vy = 0.5 * v_closing;
+    sys.walls[wall_top].wall.vy = -0.5 * v_closing;
+  };
+  std::int64_t cycles_done = c_start;
+  for (std::int64_t c = c_start;; ++c) {
     compute_forces_checked(sys, "compress", fmt(" (compression cycle %lld)", static_cast<long long>(c)) +
                                                 checkpoints.kept());
     const double eps11 = platens ? (h0 - specimen_height(sys)) / h0 : 0.0;
-    const bool stage = platens ? next_stage < sc.output.stages.size() &&
-                                     eps11 >= sc.output.stages[next_stage] - 0.5 * v / h0 * sc.time.dt
-                               : (c == 0 || c == cycles);
-    const bool record = c % sc.output.record_every == 0 || c == cycles || stage;
+    bool stage = false, record = false, finished = false;
+    std::optional<BiaxialMeasures> measured;
+    if (!steps) {
+      stage = platens ? next_stage < sc.output.stages.size() &&
+                            eps11 >= sc.output.stages[next_stage] - 0.5 * v / h0 * sc.time.dt
+                      : (c == 0 || c == cycles);
+      record = c % sc.output.record_every == 0 || c == cycles || stage;
+      finished = c >= cycles;
+    } else {
+      bool relaxed = c == 0;  // the reference assembly is in equilibrium
+      if (!holding && c > 0 && closing() >= step_target(step) * (1.0 - 1e-12)) {
+        holding = true;  // the step is loaded: hold the platens
+        hold_cycles = 0;
+        set_platen_speed(0.0);
+      } else if (holding) {
+        ++hold_cycles;
+        if (hold_cycles % sc.loading.relax_check == 0 || hold_cycles >= sc.loading.relax_max_cycles) {
+          measured = measure_biaxial(sys);
+          relaxed = measured->unbalanced_ratio < sc.loading.relax_tolerance ||
+                    hold_cycles >= sc.loading.relax_max_cycles;
+          if (relaxed && !(measured->unbalanced_ratio < sc.loading.relax_tolerance)) ++holds_at_max;
+        }
+      }
+      if (relaxed) {
+        record = true;
+        stage = next_stage < sc.output.stages.size() && eps11 >= sc.output.stages[next_stage] - 1e-9;
+        finished = step >= n_steps;
+        if (!finished) {  // the next step
+          ++step;
+          holding = false;
+          set_platen_speed(v);
+        }
+      }
+    }
     const bool extra = sc.output.every > 0 && c > 0 && c % sc.output.every == 0;
     if (record || extra) {
       check_finite(sys, "compress", fmt(" (compression cycle %lld, eps11 = %.4f)", static_cast<long long>(c), eps11) +
                                         checkpoints.kept());
-      const BiaxialMeasures m = measure_biaxial(sys);
+      const BiaxialMeasures m = measured ? *measured : measure_biaxial(sys);
       last = m;
       const double epsv = (a0 - m.area) / a0;
       const double ratio = m.sigma(0, 0) != 0.0 ? m.sigma(1, 1) / m.sigma(0, 0) : 0.0;
@@ -678,15 +725,28 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
         if (stage) ++next_stage;
       }
       const double secs = std::chrono::duration<double>(Clock::now() - t_comp).count();
-      progress.remaining(static_cast<double>(cycles - c));
-      progress.show("compress", static_cast<double>(c) / static_cast<double>(cycles),
-                    fmt("eps11 %.4f  s11/s22 %.3f  epsv %+.4f", eps11, ratio, epsv),
+      const double fraction = steps ? static_cast<double>(step) / static_cast<double>(n_steps)
+                                    : static_cast<double>(c) / static_cast<double>(cycles);
+      progress.remaining(steps ? static_cast<double>(n_steps - step) / std::max<double>(step, 1) * static_cast<double>(c)
+                               : static_cast<double>(cycles - c));
+      progress.show("compress", fraction, fmt("eps11 %.4f  s11/s22 %.3f  epsv %+.4f", eps11, ratio, epsv),
                     static_cast<double>(c - c_start) / std::max(secs, 1e-9));
     }
-    if (c < cycles) {
-      sys.integrate();
-      if (opt.after_cycle) opt.after_cycle(sys, c + 1);
-      if (checkpoints.due(c + 1)) checkpoints.save(sys, loop_state(c + 1));
+    cycles_done = c;
+    if (finished) break;
+    if (steps && !holding) {  // land the step's last cycle exactly on its target
+      const double remaining = step_target(step) - closing();
+      set_platen_speed(std::min(v, std::max(remaining, 0.0) / sc.time.dt));
+    }
+    sys.integrate();
+    if (opt.after_cycle) opt.after_cycle(sys, c + 1);
+    if (checkpoints.due(c + 1)) {
+      LoopState s = loop_state(c + 1);
+      s.step = step;
+      s.holding = holding;
+      s.hold_cycles = hold_cycles;
+      s.holds_at_max = holds_at_max;
+      checkpoints.save(sys, s);
     }
   }
   progress.done();
@@ -707,7 +767,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   toml::table summary{
       {"particles", static_cast<std::int64_t>(n_inner)},
       {"membrane_discs", static_cast<std::int64_t>(sys.particles.size() - n_inner)},
-      {"cycles", static_cast<std::int64_t>(cycles)},
+      {"cycles", static_cast<std::int64_t>(cycles_done)},
       {"preparation_cycles", static_cast<std::int64_t>(c0)},
       {"reference_from_cache", from_cache},
       {"peak_stress_ratio", peak_ratio},
@@ -721,7 +781,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
       {"wall_seconds", wall_seconds},
       {"preparation_seconds", prep_seconds},
       {"compression_seconds", comp_seconds},
-      {"cycles_per_second", static_cast<double>(cycles - c_start) / comp_seconds},
+      {"cycles_per_second", static_cast<double>(cycles_done - c_start) / comp_seconds},
       {"resumed_after_cycle", c_start},
       {"threads", omp_get_max_threads()},
       {"initial_height_m", h0},
@@ -731,6 +791,14 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
       {"tracers", static_cast<std::int64_t>(n_tracers)},
       {"rebuilds", static_cast<std::int64_t>(sys.rebuilds)},
   };
+  if (steps) {
+    summary.insert("loading_steps", n_steps);
+    summary.insert("holds_at_max_cycles", holds_at_max);
+    log(fmt("compress: %lld steps of eps11 = %g in %lld cycles (%lld of platen motion); %lld holds ended at "
+            "loading.relax_max_cycles",
+            static_cast<long long>(n_steps), sc.loading.step_strain, static_cast<long long>(cycles_done),
+            static_cast<long long>(cycles), static_cast<long long>(holds_at_max)));
+  }
   if (an) {
     toml::array discs;
     for (auto c : an->band_discs) discs.push_back(static_cast<std::int64_t>(c));
@@ -751,7 +819,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   log(fmt("done: peak stress ratio %.4f at eps11 = %.4f (boundary ratio %.4f at %.4f); membrane load share "
           "<= %.3f %%; %.1f s (%.0f compression cycles/s)",
           peak_ratio, eps_at_peak, peak_boundary, eps_at_boundary_peak, 100 * max_membrane_share, wall_seconds,
-          static_cast<double>(cycles - c_start) / comp_seconds));
+          static_cast<double>(cycles_done - c_start) / comp_seconds));
   // the run is complete: its checkpoint is of no more use
   std::error_code ec;
   fs::remove(checkpoints.file(), ec);

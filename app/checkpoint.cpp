@@ -74,7 +74,11 @@ StateMeta LoopState::to_meta() const {
           {"preparation_seconds", preparation_seconds},
           {"snapshots", static_cast<double>(snapshots)},
           {"last_snapshot_time", last_snapshot_time},
-          {"history_bytes", static_cast<double>(history_bytes)}};
+          {"history_bytes", static_cast<double>(history_bytes)},
+          {"step", static_cast<double>(step)},
+          {"holding", holding ? 1.0 : 0.0},
+          {"hold_cycles", static_cast<double>(hold_cycles)},
+          {"holds_at_max", static_cast<double>(holds_at_max)}};
 }
 
 LoopState LoopState::from_meta(const StateMeta& meta) {
@@ -108,6 +112,10 @@ LoopState LoopState::from_meta(const StateMeta& meta) {
   s.snapshots = count("snapshots");
   s.last_snapshot_time = get("last_snapshot_time");
   s.history_bytes = count("history_bytes");
+  s.step = count("step");
+  s.holding = get("holding") != 0.0;
+  s.hold_cycles = count("hold_cycles");
+  s.holds_at_max = count("holds_at_max");
   return s;
 }
 

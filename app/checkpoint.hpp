@@ -73,6 +73,11 @@ struct LoopState {
   std::int64_t snapshots = 0;          // -, VTU snapshots written
   double last_snapshot_time = -std::numeric_limits<double>::infinity();  // their .pvd time, % eps11
   std::int64_t history_bytes = 0;      // -, size of history.csv
+  // loading.mode = "step_relax"
+  std::int64_t step = 0;               // -, the step being loaded or held (1-based; 0: none yet)
+  bool holding = false;                // the platens are held and the step relaxes
+  std::int64_t hold_cycles = 0;        // -, cycles held in this step so far
+  std::int64_t holds_at_max = 0;       // -, holds that ended at loading.relax_max_cycles
 
   [[nodiscard]] StateMeta to_meta() const;
   /// Throws std::runtime_error naming a missing key.

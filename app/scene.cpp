@@ -77,7 +77,14 @@ const std::array kFields = {
     MDEM_FIELD(loading, confining_pressure, "Pa", "p0"),
     MDEM_FIELD(loading, cycles, "-", "compression cycles to the final axial strain"),
     MDEM_FIELD(loading, axial_strain, "-", "final eps11 (compression positive)"),
-    MDEM_FIELD(loading, mode, "", "\"constant_rate\" (constant platen speed)"),
+    MDEM_FIELD(loading, mode, "",
+               "\"constant_rate\" (constant platen speed) | \"step_relax\" (steps of step_strain at that "
+               "speed, each held until the unbalanced-force ratio is below relax_tolerance)"),
+    MDEM_FIELD(loading, step_strain, "-", "step_relax: axial strain per step (divides every stage)"),
+    MDEM_FIELD(loading, relax_tolerance, "-",
+               "step_relax: a hold ends when the unbalanced-force ratio is below this"),
+    MDEM_FIELD(loading, relax_check, "-", "step_relax: cycles between the checks of a hold"),
+    MDEM_FIELD(loading, relax_max_cycles, "-", "step_relax: a hold ends after this many cycles"),
 
     MDEM_FIELD(preparation, friction, "-", "inter-particle friction while compacting"),
     MDEM_FIELD(preparation, local_damping, "-", "Cundall local damping while preparing"),
@@ -655,7 +662,25 @@ void validate(const Scene& s) {
   at_least("loading.cycles", l.cycles, 1);
   if (!(l.axial_strain > 0.0 && l.axial_strain < 0.5))
     fail("loading.axial_strain", "must be in (0, 0.5), got " + fmt(l.axial_strain));
-  one_of("loading.mode", l.mode, {"constant_rate"});
+  one_of("loading.mode", l.mode, {"constant_rate", "step_relax"});
+  if (!(l.step_strain > 0.0 && l.step_strain <= l.axial_strain))
+    fail("loading.step_strain", "must be in (0, loading.axial_strain = " + fmt(l.axial_strain) + "], got " +
+                                    fmt(l.step_strain));
+  positive("loading.relax_tolerance", l.relax_tolerance);
+  at_least("loading.relax_check", l.relax_check, 1);
+  at_least("loading.relax_max_cycles", l.relax_max_cycles, 1);
+  if (l.mode == "step_relax") {
+    // every stage snapshot and the end are taken at the end of a step
+    auto steps = [&](double strain) { return strain / l.step_strain; };
+    auto whole = [](double n) { return std::abs(n - std::round(n)) <= 1e-6 * std::max(1.0, n); };
+    if (!whole(steps(l.axial_strain)))
+      fail("loading.step_strain", "must divide loading.axial_strain = " + fmt(l.axial_strain) + " (" +
+                                      fmt(steps(l.axial_strain)) + " steps) with loading.mode = \"step_relax\"");
+    for (const double st : s.output.stages)
+      if (st <= l.axial_strain && !whole(steps(st)))
+        fail("loading.step_strain", "must divide every output.stages value with loading.mode = \"step_relax\"; " +
+                                        fmt(st) + " is " + fmt(steps(st)) + " steps");
+  }
 
   const auto& p = s.preparation;
   non_negative("preparation.friction", p.friction);

@@ -59,9 +59,15 @@ struct Scene {
 
   struct Loading {
     double confining_pressure = 1.32e5;  // Pa, p0
-    std::int64_t cycles = 300000;        // -, compression cycles to the final axial strain
+    std::int64_t cycles = 300000;        // -, compression cycles to the final axial strain (with
+                                         //   step_relax: the cycles of platen motion; sets the speed)
     double axial_strain = 0.055;         // -, final eps11
-    std::string mode = "constant_rate";  // "constant_rate"
+    std::string mode = "constant_rate";  // "constant_rate" | "step_relax"
+    double step_strain = 5.5e-4;         // -, step_relax: eps11 per step (divides every stage)
+    double relax_tolerance = 1.0e-4;     // -, step_relax: a step ends when the unbalanced-force
+                                         //   ratio is below this
+    std::int64_t relax_check = 100;      // -, step_relax: cycles between the checks of a hold
+    std::int64_t relax_max_cycles = 20000;  // -, step_relax: a hold ends after this many cycles
     friend bool operator==(const Loading&, const Loading&) = default;
   } loading;
 

@@ -5,6 +5,9 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <csignal>
+#include <cstdio>
+#include <functional>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -14,6 +17,7 @@
 
 #include "app_support.hpp"
 #include "biaxial_run.hpp"
+#include "checkpoint.hpp"
 #include "mdem/biaxial.hpp"
 #include "mdem/threading.hpp"
 #include "scene.hpp"
@@ -282,5 +286,70 @@ TEST(BiaxialRun, ParticleFileInARigidBoxIsCompressed) {
   EXPECT_NEAR(h.at(h.size() - 1, "eps11"), 0.01, 1e-9);  // eps11 reached
   EXPECT_GT(h.at(h.size() - 1, "sigma11"), 1e4);         // the platens load the specimen: sigma11 > 0
   EXPECT_TRUE(fs::exists(opt.out / "particles_0001.vtu"));
+  fs::remove_all(dir);
+}
+
+// loading.mode = "step_relax": the platens close by step_strain h0, then hold until the
+// unbalanced-force ratio is below relax_tolerance; one history row per relaxed step, at exactly
+// k step_strain; the stage snapshots at the ends of their steps; interrupted in the middle of a
+// hold (SIGINT) and resumed, the run ends bit for bit as one never stopped.
+TEST(BiaxialRun, StepRelaxHoldsEveryStepUntilRelaxedAndResumesInAHold) {
+  const fs::path dir = fresh_dir("steps");
+  const std::vector<std::string> sets = {"loading.mode=step_relax", "loading.step_strain=0.0055",
+                                         "loading.cycles=4000", "loading.relax_max_cycles=3000",
+                                         "loading.relax_tolerance=2e-4", "output.checkpoint_every=0",
+                                         "run.cache=\"" + (dir / "cache").string() + "\""};
+  const Scene sc = small_scene(sets);
+  auto run = [&](const fs::path& out, std::function<void(System&, std::int64_t)> after) {
+    RunOptions opt;
+    opt.out = out;
+    opt.progress = 0;
+    opt.scene_text = to_toml(sc);
+    opt.after_cycle = std::move(after);
+    return run_scene(sc, opt);
+  };
+  ASSERT_EQ(run(dir / "whole", {}), 0);
+  const auto h = rows(dir / "whole" / "history.csv");
+  ASSERT_EQ(h.size(), 11u);  // the reference assembly and 10 steps
+  const std::string summary = slurp(dir / "whole" / "summary.json");
+  const auto at_max = summary.find("\"holds_at_max_cycles\" : ");
+  ASSERT_NE(at_max, std::string::npos) << summary;
+  const int holds_at_max = std::stoi(summary.substr(at_max + 24));
+  int unrelaxed = 0;
+  for (std::size_t k = 0; k < h.size(); ++k) {
+    EXPECT_NEAR(h.at(k, "eps11"), 0.0055 * static_cast<double>(k), 1e-12) << k;
+    if (k == 0) continue;  // the reference assembly (within the preparation's tolerance)
+    unrelaxed += h.at(k, "unbalanced_ratio") < sc.loading.relax_tolerance ? 0 : 1;
+    EXPECT_GT(h.at(k, "cycle"), h.at(k - 1, "cycle") + 400) << "a step is at least its 400 cycles of motion";
+  }
+  EXPECT_EQ(unrelaxed, holds_at_max) << "a row above the tolerance only where a hold ended at relax_max_cycles";
+  EXPECT_LT(holds_at_max, 10);
+  EXPECT_GT(h.at(10, "cycle"), 4000.0);  // motion plus holds
+  for (int s = 0; s < 6; ++s) {
+    char name[32];
+    std::snprintf(name, sizeof name, "particles_%04d.vtu", s);
+    EXPECT_TRUE(fs::exists(dir / "whole" / name)) << name;
+  }
+
+  // interrupted in a hold: the cycle after the first step's motion ends and a few more
+  int step_end = -1;
+  {
+    const auto c1 = static_cast<std::int64_t>(h.at(1, "cycle"));
+    step_end = static_cast<int>(c1 - 200);  // inside step 1's hold (it lasts more than 200 cycles)
+    ASSERT_GT(step_end, 400);
+  }
+  EXPECT_THROW(run(dir / "cut", [&](System&, std::int64_t c) {
+                 if (c == step_end) request_interrupt(SIGINT);
+               }),
+               Interrupted);
+  request_interrupt(0);
+  RunOptions opt;
+  opt.out = dir / "cut";
+  opt.progress = 0;
+  opt.scene_text = slurp(dir / "cut" / "scene.toml");
+  opt.resume = true;
+  ASSERT_EQ(run_scene(sc, opt), 0);
+  EXPECT_TRUE(slurp(dir / "whole" / "history.csv") == slurp(dir / "cut" / "history.csv"));
+  EXPECT_TRUE(slurp(dir / "whole" / "final.state") == slurp(dir / "cut" / "final.state"));
   fs::remove_all(dir);
 }

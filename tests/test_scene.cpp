@@ -300,6 +300,13 @@ TEST(Scene, OutOfRangeValuesNameTheKey) {
       {"loading.axial_strain", "0"},
       {"loading.axial_strain", "0.5"},
       {"loading.mode", "\"step_and_relax\""},
+      {"loading.step_strain", "0"},
+      {"loading.step_strain", "0.1"},  // above the final strain
+      {"loading.relax_tolerance", "0"},
+      {"loading.relax_check", "0"},
+      {"loading.relax_max_cycles", "0"},
+      {"contact.rolling_length", "-1e-4"},
+      {"analysis.band_length", "-1"},
       {"preparation.friction", "-0.1"},
       {"preparation.local_damping", "1"},
       {"preparation.initial_scale", "0"},
@@ -344,6 +351,22 @@ TEST(Scene, OutOfRangeValuesNameTheKey) {
     EXPECT_EQ(o.key(), key) << msg(o);
     EXPECT_EQ(msg(o).rfind("--set " + key + "=" + value + ": ", 0), 0u) << msg(o);
   }
+}
+
+TEST(Scene, InconsistentLoadingStepsAndLeversNameTheKey) {
+  // step_relax takes its snapshots and its end at the ends of steps: the step must divide them
+  const SceneError a = error_of("", {"loading.mode=step_relax", "loading.step_strain=0.004"});
+  EXPECT_EQ(a.key(), "loading.step_strain");
+  EXPECT_NE(msg(a).find("must divide loading.axial_strain = 0.055"), std::string::npos) << msg(a);
+  const SceneError b = error_of("", {"loading.mode=step_relax", "loading.step_strain=0.0022", "output.stages=[0, 0.0165, 0.055]"});
+  EXPECT_EQ(b.key(), "loading.step_strain");
+  EXPECT_NE(msg(b).find("0.0165 is 7.5 steps"), std::string::npos) << msg(b);
+  EXPECT_NO_THROW(parse_scene("", "ok.toml", {"loading.mode=step_relax", "loading.step_strain=0.0011"}));
+  EXPECT_NO_THROW(parse_scene("", "ok.toml", {"loading.step_strain=0.004"}));  // constant_rate: unused
+  // the fixed lever needs its length
+  const SceneError c = error_of("", {"contact.rolling_lever=fixed"});
+  EXPECT_EQ(c.key(), "contact.rolling_length");
+  EXPECT_NO_THROW(parse_scene("", "ok.toml", {"contact.rolling_lever=fixed", "contact.rolling_length=5e-4"}));
 }
 
 TEST(Scene, ValuesAtTheEdgesOfTheRangesAreAccepted) {
@@ -488,7 +511,7 @@ TEST(Scene, RangeErrorsFromTheFileGiveTheValuesPosition) {
 
 TEST(Scene, SceneKeysAreUniqueAndDotted) {
   const std::vector<std::string> keys = scene_keys();
-  EXPECT_EQ(keys.size(), 64u);  // the fields of scene.hpp
+  EXPECT_EQ(keys.size(), 68u);  // the fields of scene.hpp
   EXPECT_EQ(std::set<std::string>(keys.begin(), keys.end()).size(), keys.size());
   for (const std::string& k : keys) {
     EXPECT_EQ(std::count(k.begin(), k.end(), '.'), 1) << k;
