@@ -281,15 +281,22 @@ bool settle(System& sys, const Scene& sc, bool membranes,
   return false;
 }
 
+double preparation_dt(const Scene& sc) { return sc.preparation.dt > 0.0 ? sc.preparation.dt : sc.time.dt; }
+
 SpecimenSpec specimen_spec(const Scene& sc) {
   SpecimenSpec s;
+  // preparation.frame_solid_fraction: the discs are generated in the frame shrunk so that at full
+  // size they fill that fraction of it
+  const double shrink = sc.preparation.frame_solid_fraction > 0.0
+                            ? std::sqrt(solid_fraction(sc) / sc.preparation.frame_solid_fraction)
+                            : 1.0;
   s.count = static_cast<std::size_t>(sc.specimen.count);
   s.radii = sc.specimen.radii;
   s.fractions = sc.specimen.fractions;
   s.density = sc.specimen.density;
   s.seed = static_cast<std::uint64_t>(sc.specimen.seed);
-  s.width = sc.specimen.width;
-  s.height = sc.specimen.height;
+  s.width = sc.specimen.width * shrink;
+  s.height = sc.specimen.height * shrink;
   s.initial_scale = sc.preparation.initial_scale;
   return s;
 }
@@ -325,9 +332,13 @@ void prepare_reference(System& sys, const Scene& sc, const ParticleFile* file, P
     log(fmt("specimen: %zu discs from %s, frame %.4f m x %.4f m (their bounding box)", d.r.size(),
             sc.specimen.file.c_str(), frame_w, frame_h));
   } else {
-    d = random_discs(specimen_spec(sc));
+    const SpecimenSpec spec = specimen_spec(sc);
+    frame_w = spec.width;
+    frame_h = spec.height;
+    d = random_discs(spec);
     for (std::size_t k = 0; k < d.r.size(); ++k) sys.particles.add(d.x[k], d.y[k], d.r[k], sc.specimen.density);
   }
+  sys.params.dt = preparation_dt(sc);
   ContactParams prep = specimen_law(sc);
   prep.mu = sc.preparation.friction;
   prep.alpha = 0.0;
@@ -339,9 +350,10 @@ void prepare_reference(System& sys, const Scene& sc, const ParticleFile* file, P
   sys.params.local_damping = sc.preparation.local_damping;
   sys.walls = frame_walls(frame_w, frame_h, prep_platen, smooth_law(sc));
   if (!file)
-    log(fmt("generate: %zu discs placed at random in %.3f m x %.3f m at %.2f x their radii (seed %lld)",
-            d.r.size(), sc.specimen.width, sc.specimen.height, sc.preparation.initial_scale,
-            static_cast<long long>(sc.specimen.seed)));
+    log(fmt("generate: %zu discs placed at random in %.3f m x %.3f m at %.2f x their radii (seed %lld), "
+            "time step %.3g s",
+            d.r.size(), frame_w, frame_h, sc.preparation.initial_scale, static_cast<long long>(sc.specimen.seed),
+            sys.params.dt));
 
   // radius growth in the rigid frame (walls fixed); a particle file's discs are taken as they are
   const double s0 = file ? 1.0 : sc.preparation.initial_scale;
@@ -405,6 +417,7 @@ void prepare_reference(System& sys, const Scene& sc, const ParticleFile* file, P
   sys.params.local_damping = 0.0;
   settle(sys, sc, true, sc.preparation.max_cycles, "relax", progress, log);
   for (MembraneChain& m : sys.membranes) m.reset_rest_lengths(sys.particles, true);
+  sys.params.dt = sc.time.dt;  // the compression's, as for an assembly from the cache
   log(fmt("reference assembly ready after %llu cycles, %.1f s",
           static_cast<unsigned long long>(sys.cycle),
           std::chrono::duration<double>(Clock::now() - t0).count()));
@@ -420,6 +433,43 @@ void save_snapshot_frame(const OutputFolder& out, const System& sys, int snapsho
   const std::filesystem::path file = out.path(frame_file_name(snapshot));
   std::filesystem::create_directories(file.parent_path());
   save_frame(file, f);
+}
+
+/// reference.json: what kind of specimen the reference assembly is (AssemblyStats, its stresses and
+/// size) and how it was made. Measured on a copy after one force pass with the compression's laws:
+/// a force pass advances the contact springs, so the run itself must not see it.
+void write_reference_json(const OutputFolder& out, const System& sys, const Scene& sc, bool from_cache,
+                          double prep_seconds, const fs::path& cached) {
+  System probe = sys;
+  set_compression_laws(probe, sc);
+  probe.invalidate();
+  probe.compute_forces();
+  const AssemblyStats st = assembly_stats(probe);
+  const BiaxialMeasures m = measure_biaxial(probe);
+  const double p0 = sc.loading.confining_pressure;
+  toml::table t{
+      {"preparation_cycles", static_cast<std::int64_t>(sys.cycle)},
+      {"preparation_seconds", from_cache ? 0.0 : prep_seconds},
+      {"from_cache", from_cache},
+      {"cache_file", cached.filename().string()},
+      {"height_m", m.height},
+      {"width_m", m.area / m.height},
+      {"area_m2", m.area},
+      {"solid_fraction", st.solid_fraction},
+      {"coordination", st.coordination},
+      {"coordination_inner", st.coordination_inner},
+      {"rattlers", st.rattlers},
+      {"fabric_anisotropy", st.fabric_anisotropy},
+      {"fabric_yy_minus_xx", st.fabric_yy_minus_xx},
+      {"contacts", static_cast<std::int64_t>(st.contacts)},
+      {"sigma11_p0", m.sigma(1, 1) / p0},
+      {"sigma22_p0", m.sigma(0, 0) / p0},
+      {"platen_p0", m.platen_stress / p0},
+      {"unbalanced_ratio", m.unbalanced_ratio},
+  };
+  std::ostringstream js;
+  js << toml::json_formatter{t} << '\n';
+  out.write_text("reference.json", js.str());
 }
 
 /// A fresh run up to the start of compression: the reference assembly (from the cache, or
@@ -465,6 +515,7 @@ LoopState start_compression(System& sys, const Scene& sc, const RunOptions& opt,
   }
   const double prep_seconds = std::chrono::duration<double>(Clock::now() - t_start).count();
   save_state(out.path("reference.state"), sys, {});
+  if (bounds == "biaxial") write_reference_json(out, sys, sc, from_cache, prep_seconds, cached);
 
   const CompressionStart cs = begin_compression(sys, sc);
   LoopState ls;
@@ -527,6 +578,9 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   if (bounds != "biaxial" && sc.specimen.file.empty())
     throw InputError("specimen.boundaries = \"" + bounds + "\" needs a specimen.file (the generator "
                      "builds the biaxial test only)");
+  if (opt.prepare_only && bounds != "biaxial")
+    throw InputError("mdem prepare: specimen.boundaries = \"" + bounds + "\" has no reference assembly to prepare "
+                     "(only \"biaxial\" has)");
   if (sc.run.threads > 0) omp_set_num_threads(static_cast<int>(sc.run.threads));
 
   // everything that can be checked before writing anything (a resumed run was checked when it
@@ -555,6 +609,21 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
       throw InputError(fmt("time.dt = %.4g s exceeds the critical time step %.4g s; lower it or set "
                            "time.allow_unstable = true",
                            sc.time.dt, dt_crit));
+    if (sc.preparation.dt > 0.0 && bounds == "biaxial") {
+      // the preparation has no rolling resistance; its friction is the larger of the two it uses
+      ContactParams prep = law;
+      prep.alpha = prep.moment_cohesion = 0.0;
+      prep.mu = std::max(sc.preparation.friction, sc.contact.mu);
+      const double prep_crit = critical_time_step(prep, probe.particles, false,
+                                                  static_cast<int>(sc.time.critical_coordination));
+      std::cout << fmt("preparation time step %.3g s, critical %.3g s (ratio %.2f)", sc.preparation.dt, prep_crit,
+                       sc.preparation.dt / prep_crit)
+                << '\n';
+      if (sc.preparation.dt > prep_crit && !sc.time.allow_unstable)
+        throw InputError(fmt("preparation.dt = %.4g s exceeds the preparation's critical time step %.4g s (no "
+                             "rolling resistance); lower it or set time.allow_unstable = true",
+                             sc.preparation.dt, prep_crit));
+    }
   }
   System sys = scene_system(sc);
   Checkpointer checkpoints(opt.out, sc.output.checkpoint_every, opt.scene_text);
@@ -575,6 +644,15 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
           sc.contact.alpha, omp_get_max_threads(), sc.run.kernel.c_str()));
   const auto t_start = Clock::now();
   if (!opt.resume) ls = start_compression(sys, sc, opt, file.get(), file_hash, out, progress, log);
+  if (opt.prepare_only) {  // mdem prepare: the reference assembly is cached and in the folder
+    std::ostringstream js;
+    js << toml::json_formatter{toml::table{{"reference", read_flat_json(out.path("reference.json"))},
+                                           {"scene", toml::parse(opt.scene_text)}}}
+       << '\n';
+    out.write_text("summary.json", js.str());
+    log(fmt("prepare: the reference assembly is in %s (and the cache)", out.path("reference.state").c_str()));
+    return 0;
+  }
 
   // compression: the scene's law, platens at constant speed
   set_compression_laws(sys, sc);
@@ -811,6 +889,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
                                        {"band_length_d50", an->band_length / an->d50},
                                        {"band_discs", discs}});
   }
+  if (fs::exists(out.path("reference.json"))) summary.insert("reference", read_flat_json(out.path("reference.json")));
   // the effective parameters, as in scene.toml
   if (!opt.scene_text.empty()) summary.insert("scene", toml::parse(opt.scene_text));
   std::ostringstream js;

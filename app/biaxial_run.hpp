@@ -22,6 +22,7 @@ struct RunOptions {
   int progress = -1;                  // progress line on stderr: 1 on, 0 off, -1 when a terminal
   std::string scene_text;             // the effective scene as TOML (written into the run folder)
   bool resume = false;                // continue the interrupted run in `out` from its checkpoint
+  bool prepare_only = false;          // stop once the reference assembly is ready (mdem prepare)
   // tests: called after each compression cycle's integration with the compression cycles done
   std::function<void(System&, std::int64_t)> after_cycle;
 };

@@ -1,5 +1,5 @@
-// mdem: the command-line driver. `mdem run [SCENE] ...`, `mdem run --resume DIR`, `mdem check SCENE`,
-// `mdem analyse DIR`.
+// mdem: the command-line driver. `mdem run [SCENE] ...`, `mdem run --resume DIR`, `mdem prepare
+// [SCENE] ...`, `mdem check SCENE`, `mdem analyse DIR`.
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
@@ -41,6 +41,20 @@ int main(int argc, char** argv) {
   run->add_flag("--progress", progress, "Progress line on stderr even when it is not a terminal");
   run->add_flag("--quiet,-q", quiet, "No progress line");
 
+  auto* prepare = app.add_subcommand(
+      "prepare", "Prepare (or find in the cache) a scene's reference assembly, and stop: reference.state, "
+                 "reference.json (solid fraction, coordination, fabric, stresses), summary.json");
+  std::string prepare_file, prepare_out = "reference";
+  std::vector<std::string> prepare_sets;
+  bool prepare_force = false;
+  int prepare_threads = -1;
+  prepare->add_option("scene", prepare_file, "Scene file (TOML); none: the built-in default scene");
+  prepare->add_option("--out,-o", prepare_out, "Folder to write")->capture_default_str();
+  prepare->add_option("--set,-s", prepare_sets, "Override a scene value, KEY=VALUE (TOML value), repeatable");
+  prepare->add_option("--threads,-t", prepare_threads, "OpenMP threads (default: run.threads, 0 = all cores)");
+  prepare->add_flag("--force,-f", prepare_force, "Replace an existing folder");
+  prepare->add_flag("--quiet,-q", quiet, "No progress line");
+
   auto* check = app.add_subcommand("check", "Validate a scene without running it");
   std::string check_file;
   std::vector<std::string> check_sets;
@@ -75,6 +89,14 @@ int main(int argc, char** argv) {
       const mdem::Scene s = mdem::load_scene(dir / "scene.toml", analyse_sets);
       mdem::analyse_run(dir, s.analysis, [](const std::string& line) { std::cout << line << '\n'; });
       return 0;
+    }
+    if (*prepare) {
+      scene_file = prepare_file;
+      sets = prepare_sets;
+      out = prepare_out;
+      threads = prepare_threads;
+      opt.force = prepare_force;
+      opt.prepare_only = true;
     }
     if (!preset.empty()) {
       std::vector<std::string> p = mdem::preset_overrides(preset);

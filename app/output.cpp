@@ -1,5 +1,8 @@
 #include "output.hpp"
 
+#include <fstream>
+#include <sstream>
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -173,5 +176,25 @@ void Snapshots::resume(std::int64_t count, double last_time) {
 
 std::int64_t Snapshots::count() const { return impl_->count; }
 double Snapshots::last_time() const { return impl_->last_time; }
+
+toml::table read_flat_json(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string s = text.str(), t;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    if (s[k] == '\n') continue;
+    t += s[k];
+  }
+  // "key" : value  ->  "key" = value
+  std::string out;
+  bool in_string = false;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    const char ch = t[k];
+    if (ch == '"') in_string = !in_string;
+    out += (!in_string && ch == ':') ? '=' : ch;
+  }
+  return *toml::parse("v = " + out)["v"].as_table();
+}
 
 }  // namespace mdem

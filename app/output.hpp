@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <toml++/toml.h>
+
 #include "mdem/biaxial.hpp"
 #include "mdem/system.hpp"
 
@@ -63,5 +65,9 @@ class Snapshots {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// A flat JSON object of numbers, booleans and strings (reference.json, summary.json's scalars) as
+/// a TOML table: JSON of that kind is a TOML inline table once each "key": becomes "key" =.
+toml::table read_flat_json(const std::filesystem::path& file);
 
 }  // namespace mdem

@@ -89,6 +89,10 @@ const std::array kFields = {
     MDEM_FIELD(preparation, friction, "-", "inter-particle friction while compacting"),
     MDEM_FIELD(preparation, local_damping, "-", "Cundall local damping while preparing"),
     MDEM_FIELD(preparation, initial_scale, "-", "radii start at this fraction of their size"),
+    MDEM_FIELD(preparation, frame_solid_fraction, "-",
+               "generate in the frame shrunk to this solid fraction of the full-size discs (0: the "
+               "frame as given)"),
+    MDEM_FIELD(preparation, dt, "s", "time step while preparing (0: time.dt; the compression keeps time.dt)"),
     MDEM_FIELD(preparation, growth_cycles, "-", "cycles of radius growth"),
     MDEM_FIELD(preparation, max_cycles, "-", "consolidation gives up after this many cycles"),
     MDEM_FIELD(preparation, check_every, "-", "cycles between equilibrium checks"),
@@ -663,9 +667,10 @@ void validate(const Scene& s) {
   if (!(l.axial_strain > 0.0 && l.axial_strain < 0.5))
     fail("loading.axial_strain", "must be in (0, 0.5), got " + fmt(l.axial_strain));
   one_of("loading.mode", l.mode, {"constant_rate", "step_relax"});
-  if (!(l.step_strain > 0.0 && l.step_strain <= l.axial_strain))
-    fail("loading.step_strain", "must be in (0, loading.axial_strain = " + fmt(l.axial_strain) + "], got " +
-                                    fmt(l.step_strain));
+  positive("loading.step_strain", l.step_strain);
+  if (l.mode == "step_relax" && !(l.step_strain <= l.axial_strain))
+    fail("loading.step_strain", "must be at most loading.axial_strain = " + fmt(l.axial_strain) +
+                                    " with loading.mode = \"step_relax\", got " + fmt(l.step_strain));
   positive("loading.relax_tolerance", l.relax_tolerance);
   at_least("loading.relax_check", l.relax_check, 1);
   at_least("loading.relax_max_cycles", l.relax_max_cycles, 1);
@@ -688,6 +693,13 @@ void validate(const Scene& s) {
   if (!(p.initial_scale > 0.0 && p.initial_scale <= 1.0))
     fail("preparation.initial_scale", "must be in (0, 1], got " + fmt(p.initial_scale));
   at_least("preparation.growth_cycles", p.growth_cycles, 0);
+  if (!(p.frame_solid_fraction >= 0.0 && p.frame_solid_fraction < 0.9))
+    fail("preparation.frame_solid_fraction", "must be in [0, 0.9), got " + fmt(p.frame_solid_fraction));
+  if (sp.file.empty() && p.frame_solid_fraction > 0.0 && p.frame_solid_fraction < solid_fraction(s))
+    fail("preparation.frame_solid_fraction",
+         "must be at least the solid fraction of the discs in the frame, " + fmt4(solid_fraction(s)) +
+             " (the frame only shrinks), got " + fmt(p.frame_solid_fraction));
+  non_negative("preparation.dt", p.dt);
   at_least("preparation.max_cycles", p.max_cycles, 1);
   at_least("preparation.check_every", p.check_every, 1);
   positive("preparation.stress_tolerance", p.stress_tolerance);

@@ -75,6 +75,10 @@ struct Scene {
     double friction = 0.0;            // -, inter-particle friction while the specimen is compacted
     double local_damping = 0.7;       // -, Cundall local damping while preparing (off in compression)
     double initial_scale = 0.8;       // -, radii start at this fraction of their size, then grow
+    double frame_solid_fraction = 0.0;  // -, generate in the frame shrunk (same aspect ratio) to
+                                        //    this solid fraction of the full-size discs (0: the
+                                        //    frame as given)
+    double dt = 0.0;                  // s, time step while preparing (0: time.dt)
     std::int64_t growth_cycles = 20000;     // -, cycles of radius growth
     std::int64_t max_cycles = 400000;       // -, consolidation gives up after this many
     std::int64_t check_every = 500;         // -, cycles between equilibrium checks

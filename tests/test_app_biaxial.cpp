@@ -22,7 +22,10 @@
 #include "mdem/threading.hpp"
 #include "scene.hpp"
 #include "particle_file.hpp"
+#include "output.hpp"
 #include "state_io.hpp"
+
+#include <toml++/toml.h>
 
 namespace fs = std::filesystem;
 using namespace mdem;
@@ -32,6 +35,8 @@ namespace {
 using test::fresh_dir;
 using test::slurp;
 using test::source_dir;
+using test::Result;
+using test::run_mdem;
 
 Scene small_scene(const std::vector<std::string>& extra = {}) {
   std::vector<std::string> sets = {"output.record_every=200"};
@@ -351,5 +356,48 @@ TEST(BiaxialRun, StepRelaxHoldsEveryStepUntilRelaxedAndResumesInAHold) {
   ASSERT_EQ(run_scene(sc, opt), 0);
   EXPECT_TRUE(slurp(dir / "whole" / "history.csv") == slurp(dir / "cut" / "history.csv"));
   EXPECT_TRUE(slurp(dir / "whole" / "final.state") == slurp(dir / "cut" / "final.state"));
+  fs::remove_all(dir);
+}
+
+// mdem prepare: the reference assembly alone (cached, reference.state, reference.json), which a
+// later run then takes from the cache; reference.json's statistics are that run's first history
+// row (the same force pass on the same state, measured by other code).
+TEST(BiaxialRun, PrepareMakesTheReferenceAssemblyThatARunThenTakesFromTheCache) {
+  const fs::path dir = fresh_dir("prepare");
+  const std::string scene = (source_dir() / "scenes" / "small_biaxial.toml").string();
+  const std::string cache = "run.cache=\"" + (dir / "cache").string() + "\"";
+  const Result p = run_mdem({"prepare", scene, "--out", (dir / "ref").string(), "--set", cache, "--quiet"}, dir);
+  ASSERT_EQ(p.code, 0) << p.err;
+  for (const char* f : {"reference.state", "reference.json", "summary.json", "scene.toml", "log.txt"})
+    EXPECT_TRUE(fs::exists(dir / "ref" / f)) << f;
+  EXPECT_FALSE(fs::exists(dir / "ref" / "history.csv"));
+  const Result r = run_mdem({"run", scene, "--out", (dir / "run").string(), "--set", cache, "--set",
+                             "loading.cycles=400", "--set", "output.stages=[0]", "--set", "analysis.enabled=false",
+                             "--quiet"}, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(slurp(dir / "run" / "log.txt").find("reference assembly from the cache"), std::string::npos);
+  EXPECT_EQ(slurp(dir / "ref" / "reference.state"), slurp(dir / "run" / "reference.state"));
+  const toml::table ref = read_flat_json(dir / "ref" / "reference.json");
+  const auto h = rows(dir / "run" / "history.csv");
+  const double p0 = 1.32e5;
+  // the same contacts and area as the run's first row (whose stresses also hold the platens' start:
+  // the dashpots of the platen contacts, about 1 %)
+  EXPECT_DOUBLE_EQ(ref["coordination"].value_or(0.0), h.at(0, "coordination"));
+  EXPECT_DOUBLE_EQ(ref["area_m2"].value_or(0.0), h.at(0, "area"));
+  EXPECT_NEAR(ref["sigma11_p0"].value_or(0.0), h.at(0, "sigma11") / p0, 0.03);
+  // the stresses of the last equilibrium check of the preparation (its log, to its 5 digits)
+  const std::string log = slurp(dir / "ref" / "log.txt");
+  const auto relax = log.find("relax: equilibrium after");
+  ASSERT_NE(relax, std::string::npos) << log;
+  const auto s11 = log.find("sigma11/p0 = ", relax), s22 = log.find("sigma22/p0 = ", relax);
+  EXPECT_NEAR(ref["sigma11_p0"].value_or(0.0), std::stod(log.substr(s11 + 13, 7)), 2e-5);
+  EXPECT_NEAR(ref["sigma22_p0"].value_or(0.0), std::stod(log.substr(s22 + 13, 7)), 2e-5);
+  EXPECT_GT(ref["solid_fraction"].value_or(0.0), 0.8);  // dense (frictionless compaction)
+  EXPECT_LT(ref["fabric_anisotropy"].value_or(1.0), 0.2);  // consolidated isotropically
+  // a box scene has no reference assembly: refused before anything is written
+  const Result bad = run_mdem({"prepare", scene, "--out", (dir / "bad").string(), "--set",
+                               "specimen.boundaries=\"none\"", "--set", "specimen.file=\"x.csv\""}, dir);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_FALSE(fs::exists(dir / "bad"));
   fs::remove_all(dir);
 }

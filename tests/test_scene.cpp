@@ -301,7 +301,6 @@ TEST(Scene, OutOfRangeValuesNameTheKey) {
       {"loading.axial_strain", "0.5"},
       {"loading.mode", "\"step_and_relax\""},
       {"loading.step_strain", "0"},
-      {"loading.step_strain", "0.1"},  // above the final strain
       {"loading.relax_tolerance", "0"},
       {"loading.relax_check", "0"},
       {"loading.relax_max_cycles", "0"},
@@ -363,6 +362,8 @@ TEST(Scene, InconsistentLoadingStepsAndLeversNameTheKey) {
   EXPECT_NE(msg(b).find("0.0165 is 7.5 steps"), std::string::npos) << msg(b);
   EXPECT_NO_THROW(parse_scene("", "ok.toml", {"loading.mode=step_relax", "loading.step_strain=0.0011"}));
   EXPECT_NO_THROW(parse_scene("", "ok.toml", {"loading.step_strain=0.004"}));  // constant_rate: unused
+  EXPECT_NO_THROW(parse_scene("", "ok.toml", {"loading.axial_strain=1e-4", "output.stages=[0]"}));
+  EXPECT_EQ(error_of("", {"loading.mode=step_relax", "loading.step_strain=0.1"}).key(), "loading.step_strain");
   // the fixed lever needs its length
   const SceneError c = error_of("", {"contact.rolling_lever=fixed"});
   EXPECT_EQ(c.key(), "contact.rolling_length");
@@ -511,7 +512,7 @@ TEST(Scene, RangeErrorsFromTheFileGiveTheValuesPosition) {
 
 TEST(Scene, SceneKeysAreUniqueAndDotted) {
   const std::vector<std::string> keys = scene_keys();
-  EXPECT_EQ(keys.size(), 68u);  // the fields of scene.hpp
+  EXPECT_EQ(keys.size(), 70u);  // the fields of scene.hpp
   EXPECT_EQ(std::set<std::string>(keys.begin(), keys.end()).size(), keys.size());
   for (const std::string& k : keys) {
     EXPECT_EQ(std::count(k.begin(), k.end(), '.'), 1) << k;

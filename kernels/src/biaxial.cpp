@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -240,6 +241,53 @@ BiaxialMeasures measure_biaxial(const System& sys) {
                            ? unbalanced / static_cast<double>(n_inner) / m.mean_contact_force
                            : 0.0;
   return m;
+}
+
+AssemblyStats assembly_stats(const System& sys) {
+  const Particles& p = sys.particles;
+  const ContactList& cl = sys.contacts;
+  AssemblyStats st;
+  std::vector<std::uint32_t> contacts(p.size(), 0);
+  double fxx = 0, fyy = 0, fxy = 0;
+  for (const std::uint32_t c : cl.contacts_in_key_order()) {  // the same bits in any array order
+    if (!(cl.state[c] & ContactState::touching)) continue;
+    const std::uint32_t a = cl.i[c], b = cl.j[c];
+    ++contacts[a];
+    ++contacts[b];
+    if (c >= cl.n_specimen) continue;
+    const double dx = p.x[b] - p.x[a], dy = p.y[b] - p.y[a];
+    const double len2 = dx * dx + dy * dy;
+    fxx += dx * dx / len2;
+    fyy += dy * dy / len2;
+    fxy += dx * dy / len2;
+    ++st.contacts;
+  }
+  for (const auto& e : sys.wall_contacts.entries)
+    if (e.result.touching) ++contacts[e.particle];
+  std::size_t n_inner = 0, ends = 0, rattlers = 0;
+  double solid = 0.0;
+  for (const std::uint32_t k : p.index_of) {
+    if (!p.is_inner(k)) continue;
+    ++n_inner;
+    ends += contacts[k];
+    rattlers += contacts[k] < 2 ? 1 : 0;
+    solid += std::numbers::pi * p.radius[k] * p.radius[k];
+  }
+  if (n_inner == 0) return st;
+  const auto n = static_cast<double>(n_inner);
+  st.solid_fraction = solid * thickness / (specimen_area(sys) * thickness);
+  st.coordination = static_cast<double>(ends) / n;
+  st.coordination_inner = 2.0 * static_cast<double>(st.contacts) / n;
+  st.rattlers = static_cast<double>(rattlers) / n;
+  if (st.contacts > 0) {
+    const auto nc = static_cast<double>(st.contacts);
+    fxx /= nc, fyy /= nc, fxy /= nc;
+    // eigenvalues of the 2x2 symmetric F (trace 1)
+    const double half_diff = std::sqrt(0.25 * (fxx - fyy) * (fxx - fyy) + fxy * fxy);
+    st.fabric_anisotropy = 2.0 * (2.0 * half_diff) / (fxx + fyy);
+    st.fabric_yy_minus_xx = fyy - fxx;
+  }
+  return st;
 }
 
 void servo_walls(System& sys, bool sides, double target, double gain, double max_speed) {

@@ -106,6 +106,19 @@ struct BiaxialMeasures {
 /// Measures after compute_forces() (before integrate()).
 BiaxialMeasures measure_biaxial(const System& sys);
 
+/// What kind of specimen an assembly is (after compute_forces()), from its touching contacts.
+struct AssemblyStats {
+  double solid_fraction = 0;      // -, sum of pi r^2 of the inner discs / specimen area
+  double coordination = 0;        // -, contacts per inner disc, walls and membranes included
+  double coordination_inner = 0;  // -, 2 x touching inner-inner contacts / inner discs
+  double rattlers = 0;            // -, share of inner discs with fewer than 2 contacts
+  double fabric_anisotropy = 0;   // -, 2 (F1 - F2)/(F1 + F2) of F = <n n> over the touching
+                                  //    inner-inner contacts
+  double fabric_yy_minus_xx = 0;  // -, F_yy - F_xx (> 0: more vertical contact normals)
+  std::size_t contacts = 0;       // -, touching inner-inner contacts
+};
+AssemblyStats assembly_stats(const System& sys);
+
 /// Servo control: sets the platen velocities (and the side walls' when `sides`) so that their
 /// stress approaches `target` (Pa). Opposite walls move symmetrically on their mean stress,
 /// v = gain (target - stress) L / (k_n n_c dt) along each inward normal, capped at max_speed (m/s);
