@@ -79,7 +79,9 @@ ContactParams platen_law(const Scene& s) {
 /// its TOML is the cache key.
 std::string reference_key(const Scene& s) {
   // bump when the preparation changes, so that no stale cached assembly is reused
-  constexpr const char* preparation_version = "mdem reference assembly v4\n";  // v4: sums in id/key order
+  // v4: sums in id/key order; v5: the fast preparation (a shrunk generation frame, 2 dt, a short
+  // growth, compaction to 1 %)
+  constexpr const char* preparation_version = "mdem reference assembly v5\n";
   Scene k = s;
   const Scene d;
   k.contact.alpha = d.contact.alpha;
@@ -212,7 +214,10 @@ void compute_forces_checked(System& sys, const std::string& phase, const std::st
 bool settle(System& sys, const Scene& sc, bool membranes,
             std::int64_t max_cycles, const std::string& phase, Progress& progress, Log& log) {
   const double p0 = sc.loading.confining_pressure;
-  const double tol = sc.preparation.stress_tolerance;
+  // the compaction in the rigid frame only needs to come near p0: the consolidation that follows
+  // servos to p0 again, at the Table 1 friction, to stress_tolerance
+  const double tol = !membranes && sc.preparation.compact_tolerance > 0.0 ? sc.preparation.compact_tolerance
+                                                                          : sc.preparation.stress_tolerance;
   std::int64_t ok = 0;
   const auto t0 = Clock::now();
   // The servo acts on the boundary loads every cycle; at each check its target is corrected so
@@ -241,8 +246,10 @@ bool settle(System& sys, const Scene& sc, bool membranes,
       const double ep = membranes ? 0.0 : std::abs(m.platen_stress / p0 - 1);
       const double es = membranes ? 0.0 : std::abs(m.side_stress / p0 - 1);
       const double tol22 = membranes ? sc.preparation.lateral_tolerance : tol;
-      const bool pass = e11 < tol && e22 < tol22 && ep < tol && es < tol &&
-                        m.unbalanced_ratio < sc.preparation.unbalanced_tolerance;
+      const double unbalanced_tol = !membranes && sc.preparation.compact_tolerance > 0.0
+                                        ? std::max(sc.preparation.compact_tolerance, sc.preparation.unbalanced_tolerance)
+                                        : sc.preparation.unbalanced_tolerance;
+      const bool pass = e11 < tol && e22 < tol22 && ep < tol && es < tol && m.unbalanced_ratio < unbalanced_tol;
       ok = pass ? ok + 1 : 0;
       const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
       progress.remaining(static_cast<double>(max_cycles - c));
@@ -281,15 +288,30 @@ bool settle(System& sys, const Scene& sc, bool membranes,
   return false;
 }
 
-double preparation_dt(const Scene& sc) { return sc.preparation.dt > 0.0 ? sc.preparation.dt : sc.time.dt; }
+/// The preparation's law between inner discs (at its friction; no rolling resistance: the
+/// reference assembly serves every alpha) and its critical time step with the discs of the scene
+/// (`probe`: one disc of each radius, and a membrane disc).
+double preparation_critical_dt(const Scene& sc, const Particles& probe);
+
+double preparation_critical_dt(const Scene& sc, const Particles& probe) {
+  ContactParams prep = specimen_law(sc);
+  prep.alpha = prep.moment_cohesion = 0.0;
+  prep.mu = std::max(sc.preparation.friction, sc.contact.mu);  // compaction, then consolidation
+  return critical_time_step(prep, probe, false, static_cast<int>(sc.time.critical_coordination));
+}
+
+/// preparation.dt, or (0) twice time.dt, at most 0.85 of the preparation's critical step.
+double preparation_dt(const Scene& sc, const Particles& probe) {
+  if (sc.preparation.dt > 0.0) return sc.preparation.dt;
+  return std::min(2.0 * sc.time.dt, 0.85 * preparation_critical_dt(sc, probe));
+}
 
 SpecimenSpec specimen_spec(const Scene& sc) {
   SpecimenSpec s;
-  // preparation.frame_solid_fraction: the discs are generated in the frame shrunk so that at full
-  // size they fill that fraction of it
-  const double shrink = sc.preparation.frame_solid_fraction > 0.0
-                            ? std::sqrt(solid_fraction(sc) / sc.preparation.frame_solid_fraction)
-                            : 1.0;
+  // preparation.frame_solid_fraction: the discs are generated in the frame shrunk (same aspect
+  // ratio) so that at full size they fill that fraction of it; a frame already as dense is kept
+  const double phi = solid_fraction(sc), target = sc.preparation.frame_solid_fraction;
+  const double shrink = target > phi ? std::sqrt(phi / target) : 1.0;
   s.count = static_cast<std::size_t>(sc.specimen.count);
   s.radii = sc.specimen.radii;
   s.fractions = sc.specimen.fractions;
@@ -338,7 +360,7 @@ void prepare_reference(System& sys, const Scene& sc, const ParticleFile* file, P
     d = random_discs(spec);
     for (std::size_t k = 0; k < d.r.size(); ++k) sys.particles.add(d.x[k], d.y[k], d.r[k], sc.specimen.density);
   }
-  sys.params.dt = preparation_dt(sc);
+  sys.params.dt = preparation_dt(sc, sys.particles);
   ContactParams prep = specimen_law(sc);
   prep.mu = sc.preparation.friction;
   prep.alpha = 0.0;
@@ -609,17 +631,13 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
       throw InputError(fmt("time.dt = %.4g s exceeds the critical time step %.4g s; lower it or set "
                            "time.allow_unstable = true",
                            sc.time.dt, dt_crit));
-    if (sc.preparation.dt > 0.0 && bounds == "biaxial") {
-      // the preparation has no rolling resistance; its friction is the larger of the two it uses
-      ContactParams prep = law;
-      prep.alpha = prep.moment_cohesion = 0.0;
-      prep.mu = std::max(sc.preparation.friction, sc.contact.mu);
-      const double prep_crit = critical_time_step(prep, probe.particles, false,
-                                                  static_cast<int>(sc.time.critical_coordination));
-      std::cout << fmt("preparation time step %.3g s, critical %.3g s (ratio %.2f)", sc.preparation.dt, prep_crit,
-                       sc.preparation.dt / prep_crit)
+    if (bounds == "biaxial") {
+      const double prep_dt = preparation_dt(sc, probe.particles);
+      const double prep_crit = preparation_critical_dt(sc, probe.particles);
+      std::cout << fmt("preparation time step %.3g s, critical %.3g s (ratio %.2f)", prep_dt, prep_crit,
+                       prep_dt / prep_crit)
                 << '\n';
-      if (sc.preparation.dt > prep_crit && !sc.time.allow_unstable)
+      if (prep_dt > prep_crit && !sc.time.allow_unstable)
         throw InputError(fmt("preparation.dt = %.4g s exceeds the preparation's critical time step %.4g s (no "
                              "rolling resistance); lower it or set time.allow_unstable = true",
                              sc.preparation.dt, prep_crit));

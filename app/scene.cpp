@@ -90,13 +90,18 @@ const std::array kFields = {
     MDEM_FIELD(preparation, local_damping, "-", "Cundall local damping while preparing"),
     MDEM_FIELD(preparation, initial_scale, "-", "radii start at this fraction of their size"),
     MDEM_FIELD(preparation, frame_solid_fraction, "-",
-               "generate in the frame shrunk to this solid fraction of the full-size discs (0: the "
-               "frame as given)"),
-    MDEM_FIELD(preparation, dt, "s", "time step while preparing (0: time.dt; the compression keeps time.dt)"),
+               "generate in the frame shrunk so that the full-size discs fill this fraction of it (0: "
+               "the frame as given)"),
+    MDEM_FIELD(preparation, dt, "s",
+               "time step while preparing (0: 2 time.dt, or 0.85 of the preparation's critical step "
+               "if smaller); the compression keeps time.dt"),
     MDEM_FIELD(preparation, growth_cycles, "-", "cycles of radius growth"),
     MDEM_FIELD(preparation, max_cycles, "-", "consolidation gives up after this many cycles"),
     MDEM_FIELD(preparation, check_every, "-", "cycles between equilibrium checks"),
     MDEM_FIELD(preparation, stress_tolerance, "-", "|sigma - p0|/p0 for sigma11, sigma22, platens"),
+    MDEM_FIELD(preparation, compact_tolerance, "-",
+               "the same for the compaction in the rigid frame, and its unbalanced-force ratio (0: "
+               "stress_tolerance and unbalanced_tolerance)"),
     MDEM_FIELD(preparation, lateral_tolerance, "-", "|sigma22 - p0|/p0 once the membranes confine"),
     MDEM_FIELD(preparation, unbalanced_tolerance, "-",
                "mean unbalanced force / mean contact force"),
@@ -695,14 +700,11 @@ void validate(const Scene& s) {
   at_least("preparation.growth_cycles", p.growth_cycles, 0);
   if (!(p.frame_solid_fraction >= 0.0 && p.frame_solid_fraction < 0.9))
     fail("preparation.frame_solid_fraction", "must be in [0, 0.9), got " + fmt(p.frame_solid_fraction));
-  if (sp.file.empty() && p.frame_solid_fraction > 0.0 && p.frame_solid_fraction < solid_fraction(s))
-    fail("preparation.frame_solid_fraction",
-         "must be at least the solid fraction of the discs in the frame, " + fmt4(solid_fraction(s)) +
-             " (the frame only shrinks), got " + fmt(p.frame_solid_fraction));
   non_negative("preparation.dt", p.dt);
   at_least("preparation.max_cycles", p.max_cycles, 1);
   at_least("preparation.check_every", p.check_every, 1);
   positive("preparation.stress_tolerance", p.stress_tolerance);
+  non_negative("preparation.compact_tolerance", p.compact_tolerance);
   positive("preparation.lateral_tolerance", p.lateral_tolerance);
   positive("preparation.unbalanced_tolerance", p.unbalanced_tolerance);
   at_least("preparation.stable_checks", p.stable_checks, 1);

@@ -74,15 +74,19 @@ struct Scene {
   struct Preparation {
     double friction = 0.0;            // -, inter-particle friction while the specimen is compacted
     double local_damping = 0.7;       // -, Cundall local damping while preparing (off in compression)
-    double initial_scale = 0.8;       // -, radii start at this fraction of their size, then grow
-    double frame_solid_fraction = 0.0;  // -, generate in the frame shrunk (same aspect ratio) to
-                                        //    this solid fraction of the full-size discs (0: the
-                                        //    frame as given)
-    double dt = 0.0;                  // s, time step while preparing (0: time.dt)
-    std::int64_t growth_cycles = 20000;     // -, cycles of radius growth
+    double initial_scale = 0.75;      // -, radii start at this fraction of their size, then grow
+    double frame_solid_fraction = 0.835;  // -, generate in the frame shrunk (same aspect ratio) so
+                                          //    that the full-size discs fill this fraction of it
+                                          //    (0, or a frame already as dense: the frame as given)
+    double dt = 0.0;                  // s, time step while preparing (0: 2 time.dt, or 0.85 of the
+                                      //    preparation's critical step if that is smaller)
+    std::int64_t growth_cycles = 2500;      // -, cycles of radius growth
     std::int64_t max_cycles = 400000;       // -, consolidation gives up after this many
     std::int64_t check_every = 500;         // -, cycles between equilibrium checks
     double stress_tolerance = 1.0e-3;       // -, |sigma - p0|/p0 for sigma11, sigma22, platens
+    double compact_tolerance = 0.01;        // -, the same for the compaction in the rigid frame, and
+                                            //    its unbalanced-force ratio (0: stress_tolerance and
+                                            //    unbalanced_tolerance)
     double lateral_tolerance = 1.0e-2;      // -, |sigma22 - p0|/p0 once membranes confine (their
                                             //    grooved contact with the specimen limits it)
     double unbalanced_tolerance = 1.0e-3;   // -, mean unbalanced force / mean contact force

@@ -512,7 +512,7 @@ TEST(Scene, RangeErrorsFromTheFileGiveTheValuesPosition) {
 
 TEST(Scene, SceneKeysAreUniqueAndDotted) {
   const std::vector<std::string> keys = scene_keys();
-  EXPECT_EQ(keys.size(), 70u);  // the fields of scene.hpp
+  EXPECT_EQ(keys.size(), 71u);  // the fields of scene.hpp
   EXPECT_EQ(std::set<std::string>(keys.begin(), keys.end()).size(), keys.size());
   for (const std::string& k : keys) {
     EXPECT_EQ(std::count(k.begin(), k.end(), '.'), 1) << k;
