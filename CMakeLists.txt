@@ -20,10 +20,14 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 find_package(OpenMP REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(hwy 1.0 REQUIRED)  # Google Highway (libhwy-dev): the contact law's SIMD vectors
 
 # Flags for the project's own targets.
 add_library(mdem_flags INTERFACE)
-target_compile_options(mdem_flags INTERFACE -Wall -Wextra -fno-math-errno)
+# -ffp-contract=off: no compiler fuses a*b + c on its own (g++ does by default, clang within an
+# expression); the fused multiply-adds that the contact law wants are written out, so g++ and
+# clang give the same bits.
+target_compile_options(mdem_flags INTERFACE -Wall -Wextra -fno-math-errno -ffp-contract=off)
 if(MDEM_NATIVE)
   target_compile_options(mdem_flags INTERFACE -march=native)
 endif()

@@ -14,8 +14,6 @@ add_executable(mdem_bench
   bench_cycle.cpp
   bench_scaling.cpp
   bench_integrate.cpp
-  bench_proto_kernel.cpp
-  bench_float_kernel.cpp
 )
 target_link_libraries(mdem_bench PRIVATE mdem_kernels benchmark::benchmark)
 # The biaxial test itself (the app's reference assembly and compression set-up): with the app only.

@@ -13,8 +13,10 @@ import sys
 import tempfile
 from collections import Counter
 
-SOURCES = ("kernels/src/contacts.cpp", "bench/bench_proto_kernel.cpp", "bench/bench_contacts.cpp")
-KEEP = ("kernels/src/contacts.cpp", "kernels/src/pair_kernel_fast.hpp", "bench/proto_kernel.hpp", "bench/bench_contacts.cpp")
+# (the contact law is vectorised by hand with Highway, kernels/src/contact_law-inl.hpp; what is left to
+# the compilers' vectorisers: the gather, the leapfrog and the bench floor loops)
+SOURCES = ("kernels/src/contacts.cpp", "kernels/src/integrate.cpp", "bench/bench_contacts.cpp")
+KEEP = SOURCES
 
 
 def main():

@@ -89,8 +89,8 @@ Collision collide(const ContactParams& law, double r, double rho, double v0, dou
   long first_touch = -1, first_zero = -1;
   for (long step = 0; step < 10'000'000; ++step) {
     const ContactGeometry g =
-        disc_disc_geometry(p.x[0], p.y[0], p.vx[0], p.vy[0], p.omega[0], p.radius[0], p.mass(0),
-                           p.x[1], p.y[1], p.vx[1], p.vy[1], p.omega[1], p.radius[1], p.mass(1),
+        disc_disc_geometry(p.x[0], p.y[0], p.vx[0], p.vy[0], p.omega[0], p.radius[0], p.inv_mass[0],
+                           p.x[1], p.y[1], p.vx[1], p.vy[1], p.omega[1], p.radius[1], p.inv_mass[1],
                            law.lever);
     const ContactResult c = contact_law(law, g, h, dt);
     if (c.touching && first_touch < 0) first_touch = step;
@@ -165,8 +165,8 @@ TEST(ContactLawNormal, StaticOverlapGivesSpringForce) {
   const double r_i = 4.0e-3, r_j = 6.0e-3, m = 0.1;
   for (const double delta : {1.0e-9, 3.0e-7, 1.3e-5, 2.0e-4}) {
     const double d = r_i + r_j - delta;
-    const ContactGeometry g = disc_disc_geometry(0.0, 0.0, 0.0, 0.0, 0.0, r_i, m, d, 0.0, 0.0, 0.0,
-                                                 0.0, r_j, m, law.lever);
+    const ContactGeometry g = disc_disc_geometry(0.0, 0.0, 0.0, 0.0, 0.0, r_i, 1.0 / m, d, 0.0, 0.0, 0.0,
+                                                 0.0, r_j, 1.0 / m, law.lever);
     ContactHistory h;
     const ContactResult c = contact_law(law, g, h, 1.0e-5);
     EXPECT_TRUE(c.touching);
@@ -373,8 +373,8 @@ TEST(ContactLawRolling, SpringCapAndElasticUnloadingForEveryLever) {
       law.lever = cs.lever;
       law.rolling_length = length;
       const double d = r_i + r_j - delta;
-      ContactGeometry g = disc_disc_geometry(0.0, 0.0, 0.0, 0.0, 0.0, r_i, m, 0.0, d, 0.0, 0.0,
-                                             0.0, r_j, m, law.lever, law.rolling_length);
+      ContactGeometry g = disc_disc_geometry(0.0, 0.0, 0.0, 0.0, 0.0, r_i, 1.0 / m, 0.0, d, 0.0, 0.0,
+                                             0.0, r_j, 1.0 / m, law.lever, law.rolling_length);
       // geometry B, to the rounding of delta from r_i + r_j - d
       EXPECT_NEAR(g.lever, cs.b, cs.b * 1e-9);
       // the law's own B and delta (checked just above): the cap must match to rounding
@@ -476,8 +476,8 @@ TEST(ContactLawKinematics, RigidRotationOfTouchingPairHasNoSlip) {
     double xi, yi, vxi, vyi, xj, yj, vxj, vyj;
     at(x0i, y0i, xi, yi, vxi, vyi);
     at(x0j, y0j, xj, yj, vxj, vyj);
-    const ContactGeometry g = disc_disc_geometry(xi, yi, vxi, vyi, omega, r_i, m, xj, yj, vxj, vyj,
-                                                 omega, r_j, m, law.lever);
+    const ContactGeometry g = disc_disc_geometry(xi, yi, vxi, vyi, omega, r_i, 1.0 / m, xj, yj, vxj, vyj,
+                                                 omega, r_j, 1.0 / m, law.lever);
     const ContactResult res = contact_law(law, g, h, dt);
     ASSERT_TRUE(res.touching);
     // v_t = Omega l - Omega (a_i + a_j) = 0 up to rounding: each term is a few eps of
@@ -511,8 +511,8 @@ TEST(ContactLawKinematics, RollingWithoutSlipOnFixedDisc) {
   for (int k = 0; k < 5000; ++k) {
     const double t = k * dt, c = std::cos(orbit * t), s = std::sin(orbit * t);
     const double xj = l * c, yj = l * s, vxj = -orbit * l * s, vyj = orbit * l * c;
-    const ContactGeometry g = disc_disc_geometry(0.0, 0.0, 0.0, 0.0, 0.0, r_i, m, xj, yj, vxj, vyj,
-                                                 spin, r_j, m, law.lever);
+    const ContactGeometry g = disc_disc_geometry(0.0, 0.0, 0.0, 0.0, 0.0, r_i, 1.0 / m, xj, yj, vxj, vyj,
+                                                 spin, r_j, 1.0 / m, law.lever);
     const ContactResult res = contact_law(law, g, h, dt);
     vt_bound += dt * 8.0 * eps * (orbit * l + spin * r_j);
     EXPECT_LE(std::abs(h.u_s), vt_bound) << k;
@@ -553,14 +553,14 @@ TEST(ContactLawEnergy, ForcesAndTorquesAreMinusEnergyGradient) {
       double d[6] = {0, 0, 0, 0, 0, 0};
       d[q] = hq;
       const ContactGeometry g = disc_disc_geometry(
-          s0.xi + d[0], s0.yi + d[1], d[0] / dt, d[1] / dt, d[2] / dt, r_i, m, s0.xj + d[3],
-          s0.yj + d[4], d[3] / dt, d[4] / dt, d[5] / dt, r_j, m, law.lever);
+          s0.xi + d[0], s0.yi + d[1], d[0] / dt, d[1] / dt, d[2] / dt, r_i, 1.0 / m, s0.xj + d[3],
+          s0.yj + d[4], d[3] / dt, d[4] / dt, d[5] / dt, r_j, 1.0 / m, law.lever);
       ContactHistory h = s0.h;
       contact_law(law, g, h, dt);
       return contact_elastic_energy(law, g.delta, h);
     };
-    const ContactGeometry g0 = disc_disc_geometry(s0.xi, s0.yi, 0, 0, 0, r_i, m, s0.xj, s0.yj, 0,
-                                                  0, 0, r_j, m, law.lever);
+    const ContactGeometry g0 = disc_disc_geometry(s0.xi, s0.yi, 0, 0, 0, r_i, 1.0 / m, s0.xj, s0.yj, 0,
+                                                  0, 0, r_j, 1.0 / m, law.lever);
     ContactHistory h0 = s0.h;
     const ContactResult c = contact_law(law, g0, h0, dt);
     ASSERT_FALSE(c.sliding);
@@ -739,8 +739,8 @@ TEST(ContactLawGeometry, DiscDiscFrame) {
   const double xi = 0.1, yi = 0.2, ri = 5e-3, rj = 4e-3, delta = 1e-5, ang = 2.0;
   const double l = ri + rj - delta;
   const ContactGeometry g =
-      disc_disc_geometry(xi, yi, 1.0, 2.0, 3.0, ri, 0.2, xi + l * std::cos(ang), yi + l * std::sin(ang),
-                         -1.0, 0.5, -4.0, rj, 0.3, RollingLever::mean_radius);
+      disc_disc_geometry(xi, yi, 1.0, 2.0, 3.0, ri, 1.0 / 0.2, xi + l * std::cos(ang),
+                         yi + l * std::sin(ang), -1.0, 0.5, -4.0, rj, 1.0 / 0.3, RollingLever::mean_radius);
   const double tol_x = 4 * eps * 0.3;  // absolute rounding of positions near 0.2 m
   EXPECT_NEAR(g.nx, std::cos(ang), 1e-12);
   EXPECT_NEAR(g.ny, std::sin(ang), 1e-12);
@@ -754,14 +754,17 @@ TEST(ContactLawGeometry, DiscDiscFrame) {
 
 TEST(ContactLawGeometry, PrescribedDiscActsLikeWall) {
   // A disc with inv_mass = 0 (prescribed motion) has infinite mass: against it the effective mass
-  // is the other disc's, as for a wall, and the dashpots stay finite.
-  const double inf = std::numeric_limits<double>::infinity();
-  const ContactGeometry g = disc_disc_geometry(0.0, 0.0, 0.0, 0.0, 0.0, 5e-3, inf, 9.99e-3, 0.0,
-                                               -0.1, 0.0, 0.0, 5e-3, 0.2, RollingLever::mean_radius);
-  EXPECT_EQ(g.m_eff, 0.2);
-  const ContactGeometry g2 = disc_disc_geometry(0.0, 0.0, 0.0, 0.0, 0.0, 5e-3, 0.2, 9.99e-3, 0.0,
-                                                -0.1, 0.0, 0.0, 5e-3, inf, RollingLever::mean_radius);
+  // is the other disc's, as for a wall, and the dashpots stay finite; between two such discs it
+  // is 0 (no dashpot).
+  const ContactGeometry g = disc_disc_geometry(0.0, 0.0, 0.0, 0.0, 0.0, 5e-3, 0.0, 9.99e-3, 0.0,
+                                               -0.1, 0.0, 0.0, 5e-3, 1.0 / 0.2, RollingLever::mean_radius);
+  EXPECT_EQ(g.m_eff, 0.2);  // 1/(0 + 5), correctly rounded
+  const ContactGeometry g2 = disc_disc_geometry(0.0, 0.0, 0.0, 0.0, 0.0, 5e-3, 1.0 / 0.2, 9.99e-3, 0.0,
+                                                -0.1, 0.0, 0.0, 5e-3, 0.0, RollingLever::mean_radius);
   EXPECT_EQ(g2.m_eff, 0.2);
+  const ContactGeometry g0 = disc_disc_geometry(0.0, 0.0, 0.0, 0.0, 0.0, 5e-3, 0.0, 9.99e-3, 0.0,
+                                                -0.1, 0.0, 0.0, 5e-3, 0.0, RollingLever::mean_radius);
+  EXPECT_EQ(g0.m_eff, 0.0);
   const ContactParams law;
   ContactHistory h;
   const ContactResult c = contact_law(law, g, h, 1e-5);

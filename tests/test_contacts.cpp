@@ -466,8 +466,8 @@ TEST(ContactsList, PairForcesMatchTheLawPerContact) {
   for (std::size_t c = 0; c < s.contacts.n_specimen; ++c) {
     const std::uint32_t a = s.contacts.i[c], b = s.contacts.j[c];
     const ContactGeometry g = disc_disc_geometry(p.x[a], p.y[a], p.vx[a], p.vy[a], p.omega[a],
-                                                 p.radius[a], p.mass(a), p.x[b], p.y[b], p.vx[b],
-                                                 p.vy[b], p.omega[b], p.radius[b], p.mass(b), law.lever);
+                                                 p.radius[a], p.inv_mass[a], p.x[b], p.y[b], p.vx[b],
+                                                 p.vy[b], p.omega[b], p.radius[b], p.inv_mass[b], law.lever);
     const auto it = before.find(s.contacts.key[c]);
     ContactHistory h = it == before.end() ? ContactHistory{} : it->second;
     const ContactResult r = dispatch_variant(variant_for(law), [&]<LawVariant V>() {

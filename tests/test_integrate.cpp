@@ -419,8 +419,8 @@ double oscillator_amplitude(double dt_factor, int steps, double& amplitude_bound
   double max_dev = 0.0;
   for (int n = 0; n < steps; ++n) {
     const ContactGeometry g = disc_disc_geometry(p.x[0], p.y[0], p.vx[0], p.vy[0], p.omega[0], r,
-                                                 m, p.x[1], p.y[1], p.vx[1], p.vy[1], p.omega[1],
-                                                 r, m, law.lever);
+                                                 p.inv_mass[0], p.x[1], p.y[1], p.vx[1], p.vy[1],
+                                                 p.omega[1], r, p.inv_mass[1], law.lever);
     max_dev = std::max(max_dev, std::abs(g.delta - delta0));
     if (!(g.delta > 0.0)) break;  // grown past delta0: the contact opened
     const ContactResult c = contact_law(law, g, h, dt);

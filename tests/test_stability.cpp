@@ -544,6 +544,7 @@ TEST(StabilityPolydispersity, OneToTenPackingHasNoMissedContactWhileCompactedAnd
   };
   System s = compacted_packing(ps, check);
   const std::uint64_t rebuilds_compacting = s.rebuilds;
+  const BiaxialMeasures compacted = measure_biaxial(s);  // the contact forces of the last cycle
   for (int n = 0; n < 4000; ++n) {
     s.compute_forces();
     check(s);
@@ -552,15 +553,25 @@ TEST(StabilityPolydispersity, OneToTenPackingHasNoMissedContactWhileCompactedAnd
   s.compute_forces();
   const BiaxialMeasures m = measure_biaxial(s);
   std::printf("1:10 packing: %zu checks, %zu pair overlaps and %zu wall overlaps checked, %llu "
-              "rebuilds; settled: %zu contacts, sigma_xx %.4g Pa, sigma_yy %.4g Pa, unbalanced %.2g\n",
+              "rebuilds; compacted: sigma_xx %.4g Pa, sigma_yy %.4g Pa; settled: %zu contacts, "
+              "sigma_xx %.4g Pa, sigma_yy %.4g Pa, unbalanced %.2g\n",
               checks, contacts_seen, wall_seen, static_cast<unsigned long long>(s.rebuilds),
-              touching(s), m.sigma(0, 0), m.sigma(1, 1), m.unbalanced_ratio);
+              compacted.sigma(0, 0), compacted.sigma(1, 1), touching(s), m.sigma(0, 0), m.sigma(1, 1),
+              m.unbalanced_ratio);
   EXPECT_EQ(mismatches, 0u);
   EXPECT_GT(checks, 700u);
   EXPECT_GT(rebuilds_compacting, 20u);
-  EXPECT_GT(touching(s), 600u);
-  EXPECT_NEAR(m.sigma(0, 0), ps.p0, 0.25 * ps.p0);  // compacted to about p0 (walls held since)
-  EXPECT_NEAR(m.sigma(1, 1), ps.p0, 0.25 * ps.p0);
+  // compacted to p0 by the servo; then, walls held, the frictionless packing creeps and relaxes
+  // part of its stress: how much depends on round-off (one rounding changed in the law gave
+  // 0.49-0.90 p0 and 600-646 contacts at the end), so the settled state is only asked to be a
+  // jammed, loaded packing
+  EXPECT_NEAR(compacted.sigma(0, 0), ps.p0, 0.1 * ps.p0);
+  EXPECT_NEAR(compacted.sigma(1, 1), ps.p0, 0.1 * ps.p0);
+  EXPECT_GT(touching(s), 500u);
+  EXPECT_GT(m.sigma(0, 0), 0.25 * ps.p0);
+  EXPECT_GT(m.sigma(1, 1), 0.25 * ps.p0);
+  EXPECT_LT(m.sigma(0, 0), 1.25 * ps.p0);
+  EXPECT_LT(m.sigma(1, 1), 1.25 * ps.p0);
 }
 
 

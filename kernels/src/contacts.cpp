@@ -1,13 +1,102 @@
+// The contact list and the contact-wise passes: the law of contact_law-inl.hpp over the contact
+// arrays, full SIMD vectors for the fast pass and one lane for the reference pass, on the target
+// that runtime dispatch picks for this CPU.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "src/contacts.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+
+#include <hwy/highway.h>
+
+#include "src/contact_law-inl.hpp"
+
 #include "mdem/contacts.hpp"
 
-#include "pair_kernel_fast.hpp"
+HWY_BEFORE_NAMESPACE();
+namespace mdem::HWY_NAMESPACE {
+namespace {
 
-#include "mdem/threading.hpp"
+/// The contacts [c, c + lanes) of cl: the discs' state gathered, the law, the results stored.
+template <LawVariant V, class D>
+HWY_INLINE void contact_block(D d, const LawConstants<D>& k, RollingLever lever, double length,
+                              const Particles& s, ContactList& cl, std::size_t c) {
+  const hn::Rebind<std::uint32_t, D> du32;
+  const hn::Rebind<std::uint64_t, D> du64;
+  const hn::Rebind<std::int64_t, D> di64;
+  const auto a = hn::BitCast(di64, hn::PromoteTo(du64, hn::LoadU(du32, cl.i.data() + c)));
+  const auto b = hn::BitCast(di64, hn::PromoteTo(du64, hn::LoadU(du32, cl.j.data() + c)));
+  const DiscPair<D> pair{
+      hn::GatherIndex(d, s.x.data(), a),     hn::GatherIndex(d, s.y.data(), a),
+      hn::GatherIndex(d, s.vx.data(), a),    hn::GatherIndex(d, s.vy.data(), a),
+      hn::GatherIndex(d, s.omega.data(), a), hn::GatherIndex(d, s.radius.data(), a),
+      hn::GatherIndex(d, s.inv_mass.data(), a),
+      hn::GatherIndex(d, s.x.data(), b),     hn::GatherIndex(d, s.y.data(), b),
+      hn::GatherIndex(d, s.vx.data(), b),    hn::GatherIndex(d, s.vy.data(), b),
+      hn::GatherIndex(d, s.omega.data(), b), hn::GatherIndex(d, s.radius.data(), b),
+      hn::GatherIndex(d, s.inv_mass.data(), b)};
+  const Frame<D> g = pair_frame(d, pair, lever, length);
+  Vec<D> u_s = hn::LoadU(d, cl.u_s.data() + c), theta_r = hn::LoadU(d, cl.theta_r.data() + c);
+  const Forces<D> f = law<V>(d, k, g, u_s, theta_r);
+  hn::StoreU(u_s, d, cl.u_s.data() + c);
+  hn::StoreU(theta_r, d, cl.theta_r.data() + c);
+  hn::StoreU(f.fn, d, cl.fn.data() + c);
+  hn::StoreU(f.ft, d, cl.ft.data() + c);
+  hn::StoreU(f.moment, d, cl.moment.data() + c);
+  // force on j: N n + T t, t = (-n_y, n_x)
+  hn::StoreU(hn::MulSub(f.fn, g.nx, hn::Mul(f.ft, g.ny)), d, cl.fx.data() + c);
+  hn::StoreU(hn::MulAdd(f.fn, g.ny, hn::Mul(f.ft, g.nx)), d, cl.fy.data() + c);
+  hn::StoreU(f.torque_i, d, cl.torque_i.data() + c);
+  hn::StoreU(f.torque_j, d, cl.torque_j.data() + c);
+  const auto bit = [&](Mask<D> m, std::uint64_t value) {
+    return hn::IfThenElseZero(hn::RebindMask(du64, m), hn::Set(du64, value));
+  };
+  const auto state = hn::Or(hn::Or(bit(f.touching, ContactState::touching), bit(f.sliding, ContactState::sliding)),
+                            bit(f.rolling_slip, ContactState::rolling_slip));
+  const hn::Rebind<std::uint8_t, D> du8;
+  hn::StoreU(hn::TruncateTo(du8, state), du8, cl.state.data() + c);
+}
+
+/// Contacts [begin, end) in blocks of d's lanes, the rest one by one (the same bits).
+template <LawVariant V, class D>
+void contact_pass(D d, const ContactParams& p, const Particles& s, ContactList& cl, std::size_t begin,
+                  std::size_t end, double dt) {
+  const LawConstants<D> k(d, p, dt);
+  const std::size_t lanes = hn::Lanes(d);
+  std::size_t c = begin;
+  for (; c + lanes <= end; c += lanes) contact_block<V>(d, k, p.lever, p.rolling_length, s, cl, c);
+  if constexpr (hn::MaxLanes(D()) > 1) {
+    const OneLane d1;
+    const LawConstants<OneLane> k1(d1, p, dt);
+    for (; c < end; ++c) contact_block<V>(d1, k1, p.lever, p.rolling_length, s, cl, c);
+  }
+}
+
+}  // namespace
+
+void FastPass(const ContactParams& p, LawVariant v, const Particles& s, ContactList& cl,
+              std::size_t begin, std::size_t end, double dt) {
+  dispatch_variant(v, [&]<LawVariant V>() { contact_pass<V>(hn::ScalableTag<double>(), p, s, cl, begin, end, dt); });
+}
+
+void ReferencePass(const ContactParams& p, LawVariant v, const Particles& s, ContactList& cl,
+                   std::size_t begin, std::size_t end, double dt) {
+  dispatch_variant(v, [&]<LawVariant V>() { contact_pass<V>(OneLane(), p, s, cl, begin, end, dt); });
+}
+
+}  // namespace mdem::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+#include <omp.h>
 
 #include <algorithm>
 #include <numeric>
 
+#include "mdem/threading.hpp"
+
 namespace mdem {
+
+HWY_EXPORT(FastPass);
+HWY_EXPORT(ReferencePass);
 
 PairClass classify_pair(const Particles& p, std::uint32_t i, std::uint32_t j) {
   const auto gi = p.group[i], gj = p.group[j];
@@ -140,64 +229,24 @@ std::size_t ContactList::touching_count(std::size_t begin, std::size_t end) cons
   return n;
 }
 
-namespace {
-
-template <LawVariant V>
-inline void one_contact(const ContactParams& p, const Particles& s, ContactList& cl, std::size_t c,
-                        double dt) {
-  const std::uint32_t a = cl.i[c], b = cl.j[c];
-  const ContactGeometry g = disc_disc_geometry(
-      s.x[a], s.y[a], s.vx[a], s.vy[a], s.omega[a], s.radius[a], 1.0 / s.inv_mass[a], s.x[b],
-      s.y[b], s.vx[b], s.vy[b], s.omega[b], s.radius[b], 1.0 / s.inv_mass[b], p.lever, p.rolling_length);
-  ContactHistory h{cl.u_s[c], cl.theta_r[c]};
-  const ContactResult r = contact_law<V>(p, g, h, dt);
-  cl.u_s[c] = h.u_s;
-  cl.theta_r[c] = h.theta_r;
-  cl.fn[c] = r.fn;
-  cl.ft[c] = r.ft;
-  cl.moment[c] = r.moment;
-  // force on j: N n + T t, t = (-n_y, n_x); zero for an open contact
-  cl.fx[c] = r.fn * g.nx - r.ft * g.ny;
-  cl.fy[c] = r.fn * g.ny + r.ft * g.nx;
-  cl.torque_i[c] = r.torque_i;
-  cl.torque_j[c] = r.torque_j;
-  cl.state[c] = static_cast<std::uint8_t>((r.touching ? ContactState::touching : 0) |
-                                          (r.sliding ? ContactState::sliding : 0) |
-                                          (r.rolling_slip ? ContactState::rolling_slip : 0));
-}
-
-template <LawVariant V>
-#if defined(__GNUC__) && !defined(__clang__)
-__attribute__((optimize("no-tree-vectorize")))
-#endif
-void reference_pass(const ContactParams& p, const Particles& s, ContactList& cl, std::size_t begin,
-                    std::size_t end, double dt) {
-#if defined(__clang__)
-#pragma clang loop vectorize(disable)
-#endif
-  for (std::size_t c = begin; c < end; ++c) one_contact<V>(p, s, cl, c, dt);
-}
-
-template <LawVariant V>
-void fast_pass(const ContactParams& p, const Particles& s, ContactList& cl, std::size_t begin,
-               std::size_t end, double dt) {
-  const bool reff = p.lever == RollingLever::contact_width || p.lever == RollingLever::effective_radius ||
-                    p.lever == RollingLever::contact_chord;
-  if constexpr (V.rolling) {
-    if (reff) return detail::fast_pass_simd<V, true>(p, s, cl, begin, end, dt);
-  }
-  detail::fast_pass_simd<V, false>(p, s, cl, begin, end, dt);
-}
-
-}  // namespace
-
 void pair_forces(const ContactParams& p, LawVariant v, const Particles& parts, ContactList& cl,
                  std::size_t begin, std::size_t end, double dt, Kernel kernel) {
   if (begin >= end) return;
-  dispatch_variant(v, [&]<LawVariant V>() {
-    if (kernel == Kernel::reference) reference_pass<V>(p, parts, cl, begin, end, dt);
-    else fast_pass<V>(p, parts, cl, begin, end, dt);
-  });
+  if (kernel == Kernel::reference) {
+    HWY_DYNAMIC_DISPATCH(ReferencePass)(p, v, parts, cl, begin, end, dt);
+    return;
+  }
+  // a static block of contacts per thread; the dispatch happens in each (it is thread-safe)
+  const auto b0 = static_cast<std::ptrdiff_t>(begin), b1 = static_cast<std::ptrdiff_t>(end);
+#pragma omp parallel if (b1 - b0 > parallel_threshold)
+  {
+    const std::ptrdiff_t nt = omp_get_num_threads(), t = omp_get_thread_num();
+    const std::ptrdiff_t chunk = (b1 - b0 + nt - 1) / nt;
+    const std::ptrdiff_t lo = std::min(b1, b0 + t * chunk), hi = std::min(b1, lo + chunk);
+    if (lo < hi)
+      HWY_DYNAMIC_DISPATCH(FastPass)(p, v, parts, cl, static_cast<std::size_t>(lo),
+                                     static_cast<std::size_t>(hi), dt);
+  }
 }
 
 void gather_forces(Particles& parts, const ContactList& cl) {
@@ -235,3 +284,4 @@ void gather_forces(Particles& parts, const ContactList& cl) {
 }
 
 }  // namespace mdem
+#endif  // HWY_ONCE

@@ -63,18 +63,6 @@ constexpr LawVariant variant_for(const ContactParams& p) {
                     .friction = p.mu != 0.0 || p.cohesion != 0.0};
 }
 
-/// a - b c, rounded once where the target has FMA, twice elsewhere. g++ contracts a*b+c into an FMA
-/// where it sees fit (-ffp-contract=fast is its default for C++, -std=c++20 included), and did so
-/// for the normal dashpot in every variant but one: written out, every variant and both kernels
-/// round it alike.
-inline double minus_product(double a, double b, double c) {
-#if defined(__FMA__)
-  return std::fma(-b, c, a);
-#else
-  return a - b * c;
-#endif
-}
-
 /// Per-contact history: the incremental shear and rolling springs. Zero for a new contact.
 struct ContactHistory {
   double u_s = 0.0;      // m, accumulated tangential displacement of the shear spring
@@ -88,7 +76,7 @@ struct ContactGeometry {
   double arm_i = 0, arm_j = 0;      // m, lever arms from the centres to the contact point
   double dvx = 0, dvy = 0;          // m/s, v_j - v_i at the centres
   double omega_i = 0, omega_j = 0;  // rad/s
-  double m_eff = 0;                 // kg, m_i m_j/(m_i + m_j); m_i against a wall
+  double m_eff = 0;                 // kg, 1/(1/m_i + 1/m_j); m_i against a wall
   double lever = 0;                 // m, the rolling length scale B
 };
 
@@ -104,83 +92,12 @@ struct ContactResult {
   bool rolling_slip = false;  // rolling spring at its limit
 };
 
-/// The MDEM law for one contact. Updates the history (reset when the contact is open) and
-/// returns forces and moments. dt in s.
+/// The MDEM law for one contact (variant V). Updates the history (reset when the contact is open)
+/// and returns forces and moments. dt in s. This is the one-lane instantiation of the law that the
+/// contact-wise passes run over the contact arrays (kernels/src/contact_law-inl.hpp), on the SIMD
+/// target the CPU supports; definitions in kernels/src/contact_law.cpp.
 template <LawVariant V = LawVariant{}>
-inline ContactResult contact_law(const ContactParams& p, const ContactGeometry& g, ContactHistory& h,
-                                 double dt) {
-  ContactResult r;
-  if (!(g.delta > 0.0)) {  // no-tension joint: an open contact carries nothing and forgets
-    h = ContactHistory{};
-    return r;
-  }
-  r.touching = true;
-  const double tx = -g.ny, ty = g.nx;
-  const double vn = g.dvx * g.nx + g.dvy * g.ny;  // approach when < 0; d(delta)/dt = -vn
-  const double vt = g.dvx * tx + g.dvy * ty - (g.omega_i * g.arm_i + g.omega_j * g.arm_j);
-
-  // normal
-  r.en = p.kn * g.delta;
-  double fn = r.en;
-  double cn = 0.0, cs = 0.0;
-  if constexpr (V.damping) {
-    const double crit = 2.0 * p.damping_ratio * std::sqrt(g.m_eff);
-    cn = crit * std::sqrt(p.kn);
-    cs = crit * std::sqrt(p.ks);
-    fn = minus_product(fn, cn, vn);
-  }
-  r.fn = fn > 0.0 ? fn : 0.0;
-
-  // shear (stick/slip)
-  if constexpr (V.friction) {
-    h.u_s += vt * dt;
-    double shear_limit = p.mu * r.en;
-    if constexpr (V.cohesion) shear_limit += p.cohesion;
-    double ft = -p.ks * h.u_s;
-    r.sliding = std::abs(ft) >= shear_limit;
-    if (r.sliding) {
-      h.u_s = std::copysign(shear_limit / p.ks, h.u_s);
-      ft = -p.ks * h.u_s;
-    } else if constexpr (V.damping) {
-      ft -= cs * vt;
-    }
-    r.ft = ft;
-  } else {
-    // mu = c = 0: the slider's limit is 0, so the contact always slides and carries no shear force
-    (void)cs;
-    h.u_s = 0.0;
-    r.sliding = true;
-  }
-
-  // rolling
-  if constexpr (V.rolling) {
-    const double wr = g.omega_i - g.omega_j;
-    h.theta_r += wr * dt;
-    double moment_limit = p.alpha * g.lever * r.en;
-    if constexpr (V.cohesion) moment_limit += p.moment_cohesion;
-    if (moment_limit > 0.0) {
-      double m = -p.kr * h.theta_r;
-      r.rolling_slip = std::abs(m) >= moment_limit;
-      if (r.rolling_slip) {
-        h.theta_r = std::copysign(moment_limit / p.kr, h.theta_r);
-        m = -p.kr * h.theta_r;
-      } else if constexpr (V.damping) {
-        m -= p.eta_r * wr;
-      }
-      r.moment = m;
-    } else {
-      // alpha = M_c = 0: there is no rolling element (free rolling), exactly as in the variant
-      // without rolling: no moment, no spring, and nothing that "slips"
-      h.theta_r = 0.0;
-    }
-  } else {
-    h.theta_r = 0.0;
-  }
-
-  r.torque_i = -g.arm_i * r.ft + r.moment;
-  r.torque_j = -g.arm_j * r.ft - r.moment;
-  return r;
-}
+ContactResult contact_law(const ContactParams& p, const ContactGeometry& g, ContactHistory& h, double dt);
 
 /// Elastic energy stored in a contact (J per m of thickness), for F = -dE/dx checks.
 inline double contact_elastic_energy(const ContactParams& p, double delta, const ContactHistory& h) {
@@ -189,54 +106,16 @@ inline double contact_elastic_energy(const ContactParams& p, double delta, const
 }
 
 /// The length scale B for a pair of radii and an overlap, in m (`length`: the fixed lever's).
-inline double rolling_lever(RollingLever lever, double r_i, double r_j, double delta, double length = 0.0) {
-  switch (lever) {
-    case RollingLever::min_radius: return r_i < r_j ? r_i : r_j;
-    case RollingLever::effective_radius: return r_i * r_j / (r_i + r_j);
-    case RollingLever::contact_width: {
-      const double r_eff = r_i * r_j / (r_i + r_j);
-      return delta > 0.0 ? 2.0 * std::sqrt(r_eff * delta) : 0.0;
-    }
-    case RollingLever::contact_chord: {
-      const double r_eff = r_i * r_j / (r_i + r_j);
-      return delta > 0.0 ? 2.0 * std::sqrt(2.0 * r_eff * delta) : 0.0;
-    }
-    case RollingLever::fixed: return length;
-    case RollingLever::mean_radius:
-    default: return 0.5 * (r_i + r_j);
-  }
-}
+double rolling_lever(RollingLever lever, double r_i, double r_j, double delta, double length = 0.0);
 
-/// m_i m_j/(m_i + m_j) in kg. A body of infinite mass (inv_mass = 0: prescribed motion) acts like a
-/// wall, the effective mass is the other body's; between two such bodies it is 0 (no dashpot).
-inline double effective_mass(double mi, double mj) {
-  if (std::isinf(mi)) return std::isinf(mj) ? 0.0 : mj;
-  if (std::isinf(mj)) return mi;
-  return mi * mj / (mi + mj);
-}
-
-/// Disc-disc front end: positions, velocities and radii of i and j (SI units) to the contact frame.
-inline ContactGeometry disc_disc_geometry(double xi, double yi, double vxi, double vyi, double wi,
-                                          double ri, double mi, double xj, double yj, double vxj,
-                                          double vyj, double wj, double rj, double mj,
-                                          RollingLever lever, double rolling_length = 0.0) {
-  ContactGeometry g;
-  const double dx = xj - xi, dy = yj - yi;
-  const double dist = std::sqrt(dx * dx + dy * dy);
-  const double inv = 1.0 / dist;
-  g.nx = dx * inv;
-  g.ny = dy * inv;
-  g.delta = ri + rj - dist;
-  g.arm_i = ri - 0.5 * g.delta;
-  g.arm_j = rj - 0.5 * g.delta;
-  g.dvx = vxj - vxi;
-  g.dvy = vyj - vyi;
-  g.omega_i = wi;
-  g.omega_j = wj;
-  g.m_eff = effective_mass(mi, mj);
-  g.lever = rolling_lever(lever, ri, rj, g.delta, rolling_length);
-  return g;
-}
+/// Disc-disc front end: positions, velocities, radii and inverse masses (1/kg; 0 for a body of
+/// infinite mass, i.e. prescribed motion) of i and j (SI units) to the contact frame. The effective
+/// mass is 1/(1/m_i + 1/m_j): a body of infinite mass acts like a wall (the effective mass is the
+/// other body's), and between two such bodies it is 0 (no dashpot).
+ContactGeometry disc_disc_geometry(double xi, double yi, double vxi, double vyi, double wi, double ri,
+                                   double inv_mi, double xj, double yj, double vxj, double vyj,
+                                   double wj, double rj, double inv_mj, RollingLever lever,
+                                   double rolling_length = 0.0);
 
 /// A rigid straight wall: the line through (px, py) with unit normal (nx, ny) pointing into the
 /// region the discs occupy, moving with velocity (vx, vy). Walls do not rotate.

@@ -53,8 +53,6 @@ struct ContactList {
   // the contacts in increasing key order (kept from one rebuild to the next: the history merge
   // walks it)
   std::vector<std::uint32_t> key_order;
-  // scratch of the fast kernel: 1/inv_mass per disc (kg; inf for a prescribed disc)
-  aligned_vector<double> disc_mass;
 
   [[nodiscard]] std::size_t size() const { return i.size(); }
 
@@ -78,8 +76,10 @@ struct ContactList {
 };
 
 /// Contact-wise pass over contacts [begin, end): computes every contact with the law of `p`
-/// (variant v), updates its history and stores its results. The reference kernel is a plain
-/// scalar loop; the fast kernel is OpenMP-threaded and SIMD-vectorised.
+/// (variant v), updates its history and stores its results. Both kernels run the one law of
+/// contact_law.hpp: the reference kernel one contact at a time on one thread, the fast kernel a
+/// SIMD vector of contacts at a time (Highway, the widest target the CPU supports) on the OpenMP
+/// threads. They give the same bits.
 void pair_forces(const ContactParams& p, LawVariant v, const Particles& parts, ContactList& cl,
                  std::size_t begin, std::size_t end, double dt, Kernel kernel);
 

@@ -1,0 +1,118 @@
+// contact_law(), disc_disc_geometry() and rolling_lever() of contact_law.hpp: the one-lane
+// instantiation of the law in contact_law-inl.hpp, on the SIMD target that the contact passes use
+// (so that disc-wall contacts round like disc-disc ones).
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "src/contact_law.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+
+#include <hwy/highway.h>
+
+#include "src/contact_law-inl.hpp"
+
+HWY_BEFORE_NAMESPACE();
+namespace mdem::HWY_NAMESPACE {
+
+ContactResult LawOne(const ContactParams& p, const ContactGeometry& geometry, ContactHistory& h,
+                     double dt, LawVariant v) {
+  const OneLane d;
+  const LawConstants<OneLane> k(d, p, dt);
+  const Frame<OneLane> g{hn::Set(d, geometry.nx),      hn::Set(d, geometry.ny),
+                         hn::Set(d, geometry.delta),   hn::Set(d, geometry.arm_i),
+                         hn::Set(d, geometry.arm_j),   hn::Set(d, geometry.dvx),
+                         hn::Set(d, geometry.dvy),     hn::Set(d, geometry.omega_i),
+                         hn::Set(d, geometry.omega_j), hn::Set(d, geometry.m_eff),
+                         hn::Set(d, geometry.lever)};
+  Vec<OneLane> u_s = hn::Set(d, h.u_s), theta_r = hn::Set(d, h.theta_r);
+  const Forces<OneLane> f = dispatch_variant(v, [&]<LawVariant V>() { return law<V>(d, k, g, u_s, theta_r); });
+  h.u_s = hn::GetLane(u_s);
+  h.theta_r = hn::GetLane(theta_r);
+  ContactResult r;
+  r.fn = hn::GetLane(f.fn);
+  r.ft = hn::GetLane(f.ft);
+  r.moment = hn::GetLane(f.moment);
+  r.torque_i = hn::GetLane(f.torque_i);
+  r.torque_j = hn::GetLane(f.torque_j);
+  r.en = hn::GetLane(f.en);
+  r.touching = hn::AllTrue(d, f.touching);
+  r.sliding = hn::AllTrue(d, f.sliding);
+  r.rolling_slip = hn::AllTrue(d, f.rolling_slip);
+  return r;
+}
+
+ContactGeometry DiscDiscGeometry(const double* i, const double* j, RollingLever lever, double length) {
+  const OneLane d;
+  const DiscPair<OneLane> s{hn::Set(d, i[0]), hn::Set(d, i[1]), hn::Set(d, i[2]), hn::Set(d, i[3]),
+                            hn::Set(d, i[4]), hn::Set(d, i[5]), hn::Set(d, i[6]), hn::Set(d, j[0]),
+                            hn::Set(d, j[1]), hn::Set(d, j[2]), hn::Set(d, j[3]), hn::Set(d, j[4]),
+                            hn::Set(d, j[5]), hn::Set(d, j[6])};
+  const Frame<OneLane> f = pair_frame(d, s, lever, length);
+  return ContactGeometry{.nx = hn::GetLane(f.nx),
+                         .ny = hn::GetLane(f.ny),
+                         .delta = hn::GetLane(f.delta),
+                         .arm_i = hn::GetLane(f.arm_i),
+                         .arm_j = hn::GetLane(f.arm_j),
+                         .dvx = hn::GetLane(f.dvx),
+                         .dvy = hn::GetLane(f.dvy),
+                         .omega_i = hn::GetLane(f.omega_i),
+                         .omega_j = hn::GetLane(f.omega_j),
+                         .m_eff = hn::GetLane(f.m_eff),
+                         .lever = hn::GetLane(f.lever)};
+}
+
+double RollingLeverOne(RollingLever lever, double r_i, double r_j, double delta, double length) {
+  const OneLane d;
+  return hn::GetLane(lever_arm(d, lever, length, hn::Set(d, r_i), hn::Set(d, r_j), hn::Set(d, delta)));
+}
+
+}  // namespace mdem::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace mdem {
+
+HWY_EXPORT(LawOne);
+HWY_EXPORT(DiscDiscGeometry);
+HWY_EXPORT(RollingLeverOne);
+
+template <LawVariant V>
+ContactResult contact_law(const ContactParams& p, const ContactGeometry& g, ContactHistory& h, double dt) {
+  return HWY_DYNAMIC_DISPATCH(LawOne)(p, g, h, dt, V);
+}
+
+// every variant that dispatch_variant() can pick
+template <int Code>
+struct InstantiateLaw {
+  static constexpr auto f = &contact_law<LawVariant{.rolling = (Code & 4) != 0, .cohesion = (Code & 2) != 0,
+                                                    .damping = (Code & 1) != 0, .friction = (Code & 8) != 0}>;
+};
+template struct InstantiateLaw<0>;
+template struct InstantiateLaw<1>;
+template struct InstantiateLaw<2>;
+template struct InstantiateLaw<3>;
+template struct InstantiateLaw<4>;
+template struct InstantiateLaw<5>;
+template struct InstantiateLaw<6>;
+template struct InstantiateLaw<7>;
+template struct InstantiateLaw<8>;
+template struct InstantiateLaw<9>;
+template struct InstantiateLaw<10>;
+template struct InstantiateLaw<11>;
+template struct InstantiateLaw<12>;
+template struct InstantiateLaw<13>;
+template struct InstantiateLaw<14>;
+template struct InstantiateLaw<15>;
+
+double rolling_lever(RollingLever lever, double r_i, double r_j, double delta, double length) {
+  return HWY_DYNAMIC_DISPATCH(RollingLeverOne)(lever, r_i, r_j, delta, length);
+}
+
+ContactGeometry disc_disc_geometry(double xi, double yi, double vxi, double vyi, double wi, double ri,
+                                   double inv_mi, double xj, double yj, double vxj, double vyj,
+                                   double wj, double rj, double inv_mj, RollingLever lever,
+                                   double rolling_length) {
+  const double i[7] = {xi, yi, vxi, vyi, wi, ri, inv_mi}, j[7] = {xj, yj, vxj, vyj, wj, rj, inv_mj};
+  return HWY_DYNAMIC_DISPATCH(DiscDiscGeometry)(i, j, lever, rolling_length);
+}
+
+}  // namespace mdem
+#endif  // HWY_ONCE
