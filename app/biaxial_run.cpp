@@ -547,7 +547,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
     for (double r : radii) probe.particles.add(0, 0, r, sc.specimen.density);
     if (bounds == "biaxial") probe.particles.add(0, 0, sc.membrane.radius, sc.membrane.density);
     const ContactParams law = specimen_law(sc);
-    const double dt_crit = critical_time_step(law, probe.particles, variant_for(law).rolling,
+    const double dt_crit = critical_time_step(law, probe.particles, has_rolling(law),
                                               static_cast<int>(sc.time.critical_coordination));
     std::cout << fmt("time step %.3g s, critical time step %.3g s (ratio %.2f)", sc.time.dt, dt_crit,
                      sc.time.dt / dt_crit)

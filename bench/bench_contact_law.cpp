@@ -25,7 +25,7 @@ void BM_pair_forces(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
   contact_counters(state, *prep);
-  state.counters["rolling"] = v.rolling ? 1 : 0;
+  state.counters["rolling"] = v == LawVariant::full ? 1 : 0;
 }
 // The reference kernel is a serial loop: it runs at one thread only.
 BENCHMARK(BM_pair_forces)
@@ -61,7 +61,7 @@ void BM_pair_forces_variant(benchmark::State& state) {
   const bool general = state.range(1) != 0;
   use_threads(state, static_cast<int>(state.range(2)));
   const ContactParams law = scene_law(scene);
-  const LawVariant v = general ? LawVariant{true, true, true} : variant_for(law);
+  const LawVariant v = general ? LawVariant::full : variant_for(law);
   ContactList cl = prep->contacts;
   for (auto _ : state) {
     pair_forces(law, v, prep->particles, cl, 0, cl.size(), 1.0e-5, Kernel::fast);
@@ -69,7 +69,7 @@ void BM_pair_forces_variant(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
   contact_counters(state, *prep);
-  state.counters["variant"] = (v.friction ? 8 : 0) + (v.rolling ? 4 : 0) + (v.cohesion ? 2 : 0) + (v.damping ? 1 : 0);
+  state.counters["variant"] = static_cast<int>(v);  // 0 full, 1 no_rolling, 2 frictionless
 }
 // The scenes: the paper's alpha = 0 and alpha = 5 (Table 1: dashpots, no cohesion), the same
 // without dashpots, with cohesion, and frictionless (with and without dashpots).

@@ -37,6 +37,11 @@ foreach(src ${MDEM_TESTS})
   endif()
 endforeach()
 
+# test_contacts runs the contact passes on every SIMD target the kernels were compiled for: it sees
+# the same Highway target list as mdem_kernels (kernels/CMakeLists.txt).
+target_link_libraries(test_contacts PRIVATE hwy::hwy)
+target_compile_definitions(test_contacts PRIVATE HWY_COMPILE_ALL_ATTAINABLE HWY_WANT_AVX3_DL)
+
 # GCC 12 with the sanitizers at -O3 warns of a maybe-uninitialized std::function inside
 # libstdc++'s <regex> (test_scene.cpp uses std::regex); a false positive in the system headers.
 if(MDEM_SANITIZE AND TARGET test_scene AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

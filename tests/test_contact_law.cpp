@@ -411,14 +411,14 @@ TEST(ContactLawRolling, SpringCapAndElasticUnloadingForEveryLever) {
 TEST(ContactLawRolling, AlphaZeroGivesNoMomentAtAll) {
   ContactParams law;  // Table 1: alpha = 0, eta_r = 1e-2, k_r = 700
   ASSERT_EQ(law.alpha, 0.0);
-  ASSERT_FALSE(variant_for(law).rolling);
+  ASSERT_EQ(variant_for(law), LawVariant::no_rolling);
   const double r = 5.0e-3;
   ContactHistory h_full, h_picked;
   for (int k = 0; k < 100; ++k) {
     ContactGeometry g = frame_x(1.0e-5, r, r, 0.1);
     g.omega_i = 30.0 * std::sin(0.1 * k);
     g.omega_j = -11.0;
-    const ContactResult full = contact_law<LawVariant{true, true, true}>(law, g, h_full, 1e-5);
+    const ContactResult full = contact_law<LawVariant::full>(law, g, h_full, 1e-5);
     const ContactResult picked = dispatch_variant(variant_for(law), [&]<LawVariant V>() {
       return contact_law<V>(law, g, h_picked, 1e-5);
     });
@@ -618,21 +618,24 @@ TEST(ContactLawVariants, PickedVariantIsBitIdenticalToFullLaw) {
     p.moment_cohesion = (cohesion && rolling) ? 0.01 : 0.0;
     p.damping_ratio = damping ? 0.05 : 0.0;
     p.eta_r = damping ? 1e-2 : 0.0;
-    cases.push_back({LawVariant{rolling, cohesion, damping}, p});
+    cases.push_back({rolling ? LawVariant::full : LawVariant::no_rolling, p});
   }
-  // the other ways to reach a variant: rolling by M_c alone, damping by one dashpot alone
+  // the other ways to reach a variant: rolling by M_c alone, damping by one dashpot alone, and
+  // no friction (mu = c = 0, no rolling)
   {
     ContactParams p;
     p.alpha = 0.0;
     p.moment_cohesion = 0.02;
     p.damping_ratio = 0.0;
     p.eta_r = 1e-2;
-    cases.push_back({LawVariant{true, true, true}, p});
+    cases.push_back({LawVariant::full, p});
     p.eta_r = 0.0;
     p.damping_ratio = 0.1;
     p.moment_cohesion = 0.0;
     p.alpha = 0.0;
-    cases.push_back({LawVariant{false, false, true}, p});
+    cases.push_back({LawVariant::no_rolling, p});
+    p.mu = 0.0;
+    cases.push_back({LawVariant::frictionless, p});
   }
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
@@ -654,17 +657,20 @@ TEST(ContactLawVariants, PickedVariantIsBitIdenticalToFullLaw) {
       g.omega_j = 20.0 * uni(rng);
       g.m_eff = 0.1;
       g.lever = 4.5e-3;
-      const ContactResult a = contact_law<LawVariant{true, true, true}>(cs.law, g, h_full, 1e-5);
+      const ContactResult a = contact_law<LawVariant::full>(cs.law, g, h_full, 1e-5);
       const ContactResult b = dispatch_variant(variant_for(cs.law), [&]<LawVariant V>() {
         return contact_law<V>(cs.law, g, h_fast, 1e-5);
       });
-      ASSERT_TRUE(same_bits(a.fn, b.fn) && same_bits(a.ft, b.ft) && same_bits(a.moment, b.moment) &&
-                  same_bits(a.torque_i, b.torque_i) && same_bits(a.torque_j, b.torque_j) &&
+      // without friction the full law's slider caps T and u_s at +-0, the variant writes +0
+      const auto same = [&](double x, double y) {
+        return cs.expect == LawVariant::frictionless ? x == y : same_bits(x, y);
+      };
+      ASSERT_TRUE(same_bits(a.fn, b.fn) && same(a.ft, b.ft) && same_bits(a.moment, b.moment) &&
+                  same(a.torque_i, b.torque_i) && same(a.torque_j, b.torque_j) &&
                   same_bits(a.en, b.en) && a.touching == b.touching && a.sliding == b.sliding &&
-                  a.rolling_slip == b.rolling_slip && same_bits(h_full.u_s, h_fast.u_s) &&
+                  a.rolling_slip == b.rolling_slip && same(h_full.u_s, h_fast.u_s) &&
                   same_bits(h_full.theta_r, h_fast.theta_r))
-          << "variant code " << (cs.expect.rolling ? 4 : 0) + (cs.expect.cohesion ? 2 : 0) +
-                 (cs.expect.damping ? 1 : 0)
+          << "variant " << static_cast<int>(cs.expect)
           << " step " << k << ": fn " << a.fn << " " << b.fn << " ft " << a.ft << " " << b.ft
           << " M " << a.moment << " " << b.moment << " slip " << a.rolling_slip << b.rolling_slip;
       touching += a.touching;
@@ -674,8 +680,12 @@ TEST(ContactLawVariants, PickedVariantIsBitIdenticalToFullLaw) {
     // the sequence exercised the branches: open contacts, stick and slip
     EXPECT_GT(touching, 3000);
     EXPECT_GT(sliding, 100);
-    EXPECT_LT(sliding, touching);
-    if (cs.expect.rolling) {
+    if (cs.expect == LawVariant::frictionless) {
+      EXPECT_EQ(sliding, touching);  // the slider's limit is 0
+    } else {
+      EXPECT_LT(sliding, touching);
+    }
+    if (cs.expect == LawVariant::full) {
       EXPECT_GT(rolling_slip, 100);
       EXPECT_LT(rolling_slip, touching);
     }

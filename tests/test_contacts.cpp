@@ -3,6 +3,7 @@
 // or how the particle arrays are ordered. Also the reference kernel against the fast one, the
 // pair classes, the history merge and the gather.
 #include <gtest/gtest.h>
+#include <hwy/targets.h>
 
 #include <algorithm>
 #include <cmath>
@@ -303,6 +304,68 @@ TEST(ContactsKernels, ReferenceAgreesWithFast) {
                 "bit-identical, %zu resets (%zu sliding, %zu rolling-slip)\n", static_cast<int>(lever), n[0], n[1],
                 n[4], n[5], n[2], n[3]);
   }
+}
+
+TEST(ContactsKernels, EverySimdTargetGivesTheSameBits) {
+  // The law runs on the widest SIMD target the CPU supports (runtime dispatch): a run must not
+  // depend on which. Every target with fused multiply-adds (AVX2, AVX-512) runs 300 cycles of the
+  // squeezed packing (pair and wall contacts, both classes) from the same state and must give the
+  // best target's bits; the older targets (SSE4, SSSE3, emulated) round each MulAdd twice: one force
+  // pass from the same state, each force within 16 eps of its terms (a result passes through at
+  // most 8 multiply-adds, each rounded once more, by at most an ulp of the terms) plus k_n times
+  // 4 eps (r_i + r_j): the centre distance's own rounding (an ulp of r_i + r_j or two) enters the
+  // overlap delta = r_i + r_j - |x_j - x_i| whole.
+  BoxSpec spec;
+  spec.nx = 40;
+  spec.ny = 30;
+  spec.seed = 13;
+  spec.v_rand = 0.05;
+  spec.w_rand = 10.0;
+  spec.side_walls = false;
+  spec.lid_speed = 0.2;
+  spec.chain_row = 12;
+  System start = make_box(spec);
+  start.params.specimen.alpha = 1.0;
+  for (int n = 0; n < 50; ++n) start.step();
+  const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();  // best first
+  ASSERT_FALSE(targets.empty());
+  System best;
+  int fma_targets = 0;
+  for (const std::int64_t target : targets) {
+    hwy::SetSupportedTargetsForTest(target);
+    const bool fma = target <= HWY_AVX2;  // x86: lower bits are wider targets
+    System s = start;
+    for (int n = 0; n < (fma ? 300 : 1); ++n) s.step();
+    if (target == targets.front()) {
+      best = s;
+      ++fma_targets;
+      continue;
+    }
+    if (fma) {
+      ++fma_targets;
+      const std::string diff = first_difference(best, s);
+      EXPECT_TRUE(diff.empty()) << hwy::TargetName(target) << " against " << hwy::TargetName(targets.front())
+                                << ": " << diff;
+      continue;
+    }
+    System ref = start;
+    hwy::SetSupportedTargetsForTest(targets.front());
+    ref.step();
+    const ContactList &a = ref.contacts, &b = s.contacts;
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t c = 0; c < a.size(); ++c) {
+      const double tol = 16 * eps * (std::abs(a.fn[c]) + std::abs(a.ft[c])) +
+                         start.params.specimen.kn * 4 * eps * (2 * spec.r_max);
+      EXPECT_NEAR(a.fx[c], b.fx[c], tol) << hwy::TargetName(target);
+      EXPECT_NEAR(a.fy[c], b.fy[c], tol) << hwy::TargetName(target);
+    }
+  }
+  hwy::SetSupportedTargetsForTest(0);  // back to every target the CPU supports
+  std::printf("SIMD targets compared: %zu (%d with FMA, bit for bit), best %s\n", targets.size(),
+              fma_targets, hwy::TargetName(targets.front()));
+  EXPECT_GT(exercise(best).sliding, 50u);
+  EXPECT_GT(exercise(best).rolling_slip, 10u);
+  EXPECT_GT(exercise(best).wall_touching, 10u);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1061,28 +1061,27 @@ TEST(StabilityOverlap, DiscsCreatedTwentyPercentOverlappingFlyApartWithinTheEner
 // model only what a scene needs: the kernel variants
 
 TEST(StabilityVariants, EachPickedVariantGivesTheGeneralLawsNumbersOnItsScenes) {
-  // The contact law is specialised at compile time (rolling, cohesion, damping, friction) and the
-  // variant is picked once per force pass from the parameters (variant_for): alpha = 0 and M_c = 0
-  // drop the rolling work, c = 0 and M_c = 0 the cohesion terms, zeta = eta_r = 0 the dashpots,
-  // mu = c = 0 the shear spring, dashpot and slider. On a flowing packing (400 discs squeezed out
-  // sideways by a lid, a membrane chain across it: contacts open, close, slide and roll at their
-  // caps), for each of the sixteen parameter sets, every cycle, from the same history:
+  // The contact law is specialised at compile time (full, no_rolling, frictionless) and the variant
+  // is picked once per force pass from the parameters (variant_for): alpha = 0 and M_c = 0 drop the
+  // rolling work, mu = c = 0 as well the shear spring, dashpot and slider; cohesion and dashpots
+  // are always computed. On a flowing packing (400 discs squeezed out sideways by a lid, a membrane
+  // chain across it: contacts open, close, slide and roll at their caps), for each of sixteen
+  // parameter sets (with and without friction, rolling, cohesion, dashpots), every cycle, from the
+  // same history:
   //  - the picked variant's fast and reference kernels give the same bits;
   //  - the general law (fast and reference) gives the same bits as the picked variant, but for
   //    the sign of zero shear forces and springs without friction (the general law's slider caps
   //    them at +-0, the frictionless variant writes +0): there the values are compared with ==.
-  //    (This needs the normal dashpot written as one rounding, minus_product(): g++ had contracted
-  //    it into an FMA in every variant but the frictionless one, 1 ulp of k_n delta apart.)
   // Both contact classes are compared: specimen (the set's law) and boundary (frictionless).
-  EXPECT_EQ(variant_for(table1(0.0)), (LawVariant{false, false, true, true}));  // alpha = 0 scenes
-  EXPECT_EQ(variant_for(table1(5.0)), (LawVariant{true, false, true, true}));   // alpha = 5
+  EXPECT_EQ(variant_for(table1(0.0)), LawVariant::no_rolling);  // alpha = 0 scenes
+  EXPECT_EQ(variant_for(table1(5.0)), LawVariant::full);        // alpha = 5
   {
     ContactParams smooth = table1(0.0);  // membrane contacts, frictionless preparation
     smooth.mu = 0.0;
-    EXPECT_EQ(variant_for(smooth), (LawVariant{false, false, true, false}));
+    EXPECT_EQ(variant_for(smooth), LawVariant::frictionless);
   }
   const Threads one(1);
-  const LawVariant general{true, true, true, true};
+  const LawVariant general = LawVariant::full;
   // ulps between two doubles of the same sign (0 for +0 and -0)
   auto ulps = [](double x, double y) -> std::int64_t {
     if (x == y) return 0;
@@ -1111,8 +1110,9 @@ TEST(StabilityVariants, EachPickedVariantGivesTheGeneralLawsNumbersOnItsScenes) 
     law.cohesion = (cohesion && friction) ? 50.0 : 0.0;
     law.moment_cohesion = (cohesion && (rolling || !friction)) ? 0.01 : 0.0;
     if (!damping) law = undamped(law);
-    const LawVariant expect{.rolling = rolling || law.moment_cohesion > 0.0, .cohesion = cohesion,
-                            .damping = damping, .friction = friction};
+    const bool rolls = rolling || law.moment_cohesion > 0.0;
+    const LawVariant expect =
+        rolls ? LawVariant::full : (friction ? LawVariant::no_rolling : LawVariant::frictionless);
     ASSERT_EQ(variant_for(law), expect) << "code " << code;
     BoxSpec spec;
     spec.seed = 3 + code;
@@ -1139,7 +1139,7 @@ TEST(StabilityVariants, EachPickedVariantGivesTheGeneralLawsNumbersOnItsScenes) 
         pair_forces(p, variant_for(p), s.particles, ref, lo, hi, s.params.dt, Kernel::reference);
         pair_forces(p, general, s.particles, full_fast, lo, hi, s.params.dt, Kernel::fast);
         pair_forces(p, general, s.particles, full_ref, lo, hi, s.params.dt, Kernel::reference);
-        bits[k++] = variant_for(p).friction;
+        bits[k++] = variant_for(p) != LawVariant::frictionless;
       }
       for (std::size_t c = 0; c < cl.size(); ++c) {
         const bool b = bits[c < cl.n_specimen ? 0 : 1];
@@ -1158,13 +1158,13 @@ TEST(StabilityVariants, EachPickedVariantGivesTheGeneralLawsNumbersOnItsScenes) 
     std::printf("variant f%d r%d c%d d%d: %zu contact evaluations (%zu touching, %zu sliding, %zu "
                 "rolling slip); fast vs reference: %zu differ; picked vs general: %zu differ, by "
                 "%lld ulp at most\n",
-                friction, expect.rolling, cohesion, damping, compared, touch, slide, rslip,
+                friction, rolls, cohesion, damping, compared, touch, slide, rslip,
                 differ_kernel, differ_law, static_cast<long long>(max_ulps));
     EXPECT_EQ(differ_kernel, 0u) << "code " << code;
     EXPECT_EQ(differ_law, 0u) << "code " << code;
     EXPECT_GT(touch, cycles * 200u);
     EXPECT_GT(slide, cycles * 25u);
-    if (expect.rolling && law.alpha > 0.0) {
+    if (rolls && law.alpha > 0.0) {
       EXPECT_GT(rslip, cycles * 2u);
     }
   }

@@ -65,16 +65,16 @@ struct Forces {
   Mask<D> touching, sliding, rolling_slip;
 };
 
-/// The state of the two discs of each lane's contact.
+/// The state of one disc of each lane's contact.
 template <class D>
-struct DiscPair {
-  Vec<D> xi, yi, vxi, vyi, wi, ri, imi;  // m, m/s, rad/s, m, 1/kg
-  Vec<D> xj, yj, vxj, vyj, wj, rj, imj;
+struct Disc {
+  Vec<D> x, y, vx, vy, omega, radius, inv_mass;  // m, m/s, rad/s, m, 1/kg
 };
 
 /// The law. Updates the springs u_s (m) and theta_r (rad), reset where the contact is open.
 template <LawVariant V, class D>
 HWY_INLINE Forces<D> law(D d, const LawConstants<D>& k, const Frame<D>& g, Vec<D>& u_s, Vec<D>& theta_r) {
+  constexpr bool friction = V != LawVariant::frictionless, rolling = V == LawVariant::full;
   const Vec<D> zero = hn::Zero(d);
   Forces<D> r;
   r.touching = hn::Gt(g.delta, zero);
@@ -85,23 +85,20 @@ HWY_INLINE Forces<D> law(D d, const LawConstants<D>& k, const Frame<D>& g, Vec<D
 
   // normal
   const Vec<D> en = hn::Mul(k.kn, g.delta);
-  Vec<D> fn = en, cs = zero;
-  if constexpr (V.damping) {
-    const Vec<D> root_m = hn::Sqrt(g.m_eff);
-    fn = hn::NegMulAdd(hn::Mul(k.cn_unit, root_m), vn, en);
-    cs = hn::Mul(k.cs_unit, root_m);
-  }
+  const Vec<D> root_m = hn::Sqrt(g.m_eff);
+  const Vec<D> cs = hn::Mul(k.cs_unit, root_m);
+  Vec<D> fn = hn::NegMulAdd(hn::Mul(k.cn_unit, root_m), vn, en);
   fn = hn::IfThenElseZero(hn::Gt(fn, zero), fn);  // no-tension joint
 
   // shear (stick/slip): the spring, clipped at the Coulomb limit, where the force is the limit
   Vec<D> ft = zero, us = zero;
   Mask<D> sliding = r.touching;  // without friction (mu = c = 0) the contact always slides
-  if constexpr (V.friction) {
+  if constexpr (friction) {
     us = hn::MulAdd(vt, k.dt, u_s);
-    const Vec<D> limit = V.cohesion ? hn::MulAdd(k.mu, en, k.cohesion) : hn::Mul(k.mu, en);
+    const Vec<D> limit = hn::MulAdd(k.mu, en, k.cohesion);
     const Vec<D> spring = hn::Mul(k.neg_ks, us);
     sliding = hn::Ge(hn::Abs(spring), limit);
-    const Vec<D> stick = V.damping ? hn::NegMulAdd(cs, vt, spring) : spring;
+    const Vec<D> stick = hn::NegMulAdd(cs, vt, spring);
     ft = hn::IfThenElse(sliding, hn::CopySign(limit, spring), stick);
     us = hn::IfThenElse(sliding, hn::CopySign(hn::Mul(limit, k.inv_ks), us), us);
   }
@@ -109,14 +106,13 @@ HWY_INLINE Forces<D> law(D d, const LawConstants<D>& k, const Frame<D>& g, Vec<D
   // rolling: the same element with k_r, eta_r and the limit alpha B e_n + M_c
   Vec<D> moment = zero, tr = zero;
   Mask<D> rolling_slip = hn::FirstN(d, 0);
-  if constexpr (V.rolling) {
+  if constexpr (rolling) {
     const Vec<D> wr = hn::Sub(g.omega_i, g.omega_j);
     tr = hn::MulAdd(wr, k.dt, theta_r);
-    const Vec<D> scaled = hn::Mul(hn::Mul(k.alpha, g.lever), en);
-    const Vec<D> limit = V.cohesion ? hn::Add(scaled, k.moment_cohesion) : scaled;
+    const Vec<D> limit = hn::MulAdd(hn::Mul(k.alpha, g.lever), en, k.moment_cohesion);
     const Vec<D> spring = hn::Mul(k.neg_kr, tr);
     const Mask<D> slip = hn::Ge(hn::Abs(spring), limit);
-    const Vec<D> stick = V.damping ? hn::NegMulAdd(k.eta_r, wr, spring) : spring;
+    const Vec<D> stick = hn::NegMulAdd(k.eta_r, wr, spring);
     moment = hn::IfThenElse(slip, hn::CopySign(limit, spring), stick);
     tr = hn::IfThenElse(slip, hn::CopySign(hn::Mul(limit, k.inv_kr), tr), tr);
     // alpha = M_c = 0: no rolling element (free rolling): no moment, no spring, nothing slips
@@ -164,25 +160,25 @@ HWY_INLINE Vec<D> lever_arm(D d, RollingLever kind, double length, Vec<D> ri, Ve
 
 /// The disc-disc front end (disc_disc_geometry()).
 template <class D>
-HWY_INLINE Frame<D> pair_frame(D d, const DiscPair<D>& s, RollingLever kind, double length) {
+HWY_INLINE Frame<D> pair_frame(D d, const Disc<D>& i, const Disc<D>& j, RollingLever kind, double length) {
   const Vec<D> zero = hn::Zero(d), half = hn::Set(d, 0.5), one = hn::Set(d, 1.0);
   Frame<D> g;
-  const Vec<D> dx = hn::Sub(s.xj, s.xi), dy = hn::Sub(s.yj, s.yi);
+  const Vec<D> dx = hn::Sub(j.x, i.x), dy = hn::Sub(j.y, i.y);
   const Vec<D> dist = hn::Sqrt(hn::MulAdd(dx, dx, hn::Mul(dy, dy)));
   const Vec<D> inv = hn::Div(one, dist);
   g.nx = hn::Mul(dx, inv);
   g.ny = hn::Mul(dy, inv);
-  g.delta = hn::Sub(hn::Add(s.ri, s.rj), dist);
-  g.arm_i = hn::NegMulAdd(half, g.delta, s.ri);
-  g.arm_j = hn::NegMulAdd(half, g.delta, s.rj);
-  g.dvx = hn::Sub(s.vxj, s.vxi);
-  g.dvy = hn::Sub(s.vyj, s.vyi);
-  g.omega_i = s.wi;
-  g.omega_j = s.wj;
+  g.delta = hn::Sub(hn::Add(i.radius, j.radius), dist);
+  g.arm_i = hn::NegMulAdd(half, g.delta, i.radius);
+  g.arm_j = hn::NegMulAdd(half, g.delta, j.radius);
+  g.dvx = hn::Sub(j.vx, i.vx);
+  g.dvy = hn::Sub(j.vy, i.vy);
+  g.omega_i = i.omega;
+  g.omega_j = j.omega;
   // 1/(1/m_i + 1/m_j); 0 between two bodies of infinite mass (inv_mass = 0)
-  const Vec<D> inv_sum = hn::Add(s.imi, s.imj);
+  const Vec<D> inv_sum = hn::Add(i.inv_mass, j.inv_mass);
   g.m_eff = hn::IfThenElseZero(hn::Gt(inv_sum, zero), hn::Div(one, inv_sum));
-  g.lever = lever_arm(d, kind, length, s.ri, s.rj, g.delta);
+  g.lever = lever_arm(d, kind, length, i.radius, j.radius, g.delta);
   return g;
 }
 

@@ -12,8 +12,8 @@
 HWY_BEFORE_NAMESPACE();
 namespace mdem::HWY_NAMESPACE {
 
-ContactResult LawOne(const ContactParams& p, const ContactGeometry& geometry, ContactHistory& h,
-                     double dt, LawVariant v) {
+template <LawVariant V>
+ContactResult law_one(const ContactParams& p, const ContactGeometry& geometry, ContactHistory& h, double dt) {
   const OneLane d;
   const LawConstants<OneLane> k(d, p, dt);
   const Frame<OneLane> g{hn::Set(d, geometry.nx),      hn::Set(d, geometry.ny),
@@ -23,7 +23,7 @@ ContactResult LawOne(const ContactParams& p, const ContactGeometry& geometry, Co
                          hn::Set(d, geometry.omega_j), hn::Set(d, geometry.m_eff),
                          hn::Set(d, geometry.lever)};
   Vec<OneLane> u_s = hn::Set(d, h.u_s), theta_r = hn::Set(d, h.theta_r);
-  const Forces<OneLane> f = dispatch_variant(v, [&]<LawVariant V>() { return law<V>(d, k, g, u_s, theta_r); });
+  const Forces<OneLane> f = law<V>(d, k, g, u_s, theta_r);
   h.u_s = hn::GetLane(u_s);
   h.theta_r = hn::GetLane(theta_r);
   ContactResult r;
@@ -39,13 +39,24 @@ ContactResult LawOne(const ContactParams& p, const ContactGeometry& geometry, Co
   return r;
 }
 
+// one exported function per variant: contact_law<V>() dispatches straight to its own
+ContactResult LawFull(const ContactParams& p, const ContactGeometry& g, ContactHistory& h, double dt) {
+  return law_one<LawVariant::full>(p, g, h, dt);
+}
+ContactResult LawNoRolling(const ContactParams& p, const ContactGeometry& g, ContactHistory& h, double dt) {
+  return law_one<LawVariant::no_rolling>(p, g, h, dt);
+}
+ContactResult LawFrictionless(const ContactParams& p, const ContactGeometry& g, ContactHistory& h, double dt) {
+  return law_one<LawVariant::frictionless>(p, g, h, dt);
+}
+
 ContactGeometry DiscDiscGeometry(const double* i, const double* j, RollingLever lever, double length) {
   const OneLane d;
-  const DiscPair<OneLane> s{hn::Set(d, i[0]), hn::Set(d, i[1]), hn::Set(d, i[2]), hn::Set(d, i[3]),
-                            hn::Set(d, i[4]), hn::Set(d, i[5]), hn::Set(d, i[6]), hn::Set(d, j[0]),
-                            hn::Set(d, j[1]), hn::Set(d, j[2]), hn::Set(d, j[3]), hn::Set(d, j[4]),
-                            hn::Set(d, j[5]), hn::Set(d, j[6])};
-  const Frame<OneLane> f = pair_frame(d, s, lever, length);
+  const auto disc = [&](const double* v) {
+    return Disc<OneLane>{hn::Set(d, v[0]), hn::Set(d, v[1]), hn::Set(d, v[2]), hn::Set(d, v[3]),
+                         hn::Set(d, v[4]), hn::Set(d, v[5]), hn::Set(d, v[6])};
+  };
+  const Frame<OneLane> f = pair_frame(d, disc(i), disc(j), lever, length);
   return ContactGeometry{.nx = hn::GetLane(f.nx),
                          .ny = hn::GetLane(f.ny),
                          .delta = hn::GetLane(f.delta),
@@ -70,37 +81,27 @@ HWY_AFTER_NAMESPACE();
 #if HWY_ONCE
 namespace mdem {
 
-HWY_EXPORT(LawOne);
+HWY_EXPORT(LawFull);
+HWY_EXPORT(LawNoRolling);
+HWY_EXPORT(LawFrictionless);
 HWY_EXPORT(DiscDiscGeometry);
 HWY_EXPORT(RollingLeverOne);
 
-template <LawVariant V>
-ContactResult contact_law(const ContactParams& p, const ContactGeometry& g, ContactHistory& h, double dt) {
-  return HWY_DYNAMIC_DISPATCH(LawOne)(p, g, h, dt, V);
+template <>
+ContactResult contact_law<LawVariant::full>(const ContactParams& p, const ContactGeometry& g,
+                                            ContactHistory& h, double dt) {
+  return HWY_DYNAMIC_DISPATCH(LawFull)(p, g, h, dt);
 }
-
-// every variant that dispatch_variant() can pick
-template <int Code>
-struct InstantiateLaw {
-  static constexpr auto f = &contact_law<LawVariant{.rolling = (Code & 4) != 0, .cohesion = (Code & 2) != 0,
-                                                    .damping = (Code & 1) != 0, .friction = (Code & 8) != 0}>;
-};
-template struct InstantiateLaw<0>;
-template struct InstantiateLaw<1>;
-template struct InstantiateLaw<2>;
-template struct InstantiateLaw<3>;
-template struct InstantiateLaw<4>;
-template struct InstantiateLaw<5>;
-template struct InstantiateLaw<6>;
-template struct InstantiateLaw<7>;
-template struct InstantiateLaw<8>;
-template struct InstantiateLaw<9>;
-template struct InstantiateLaw<10>;
-template struct InstantiateLaw<11>;
-template struct InstantiateLaw<12>;
-template struct InstantiateLaw<13>;
-template struct InstantiateLaw<14>;
-template struct InstantiateLaw<15>;
+template <>
+ContactResult contact_law<LawVariant::no_rolling>(const ContactParams& p, const ContactGeometry& g,
+                                                  ContactHistory& h, double dt) {
+  return HWY_DYNAMIC_DISPATCH(LawNoRolling)(p, g, h, dt);
+}
+template <>
+ContactResult contact_law<LawVariant::frictionless>(const ContactParams& p, const ContactGeometry& g,
+                                                    ContactHistory& h, double dt) {
+  return HWY_DYNAMIC_DISPATCH(LawFrictionless)(p, g, h, dt);
+}
 
 double rolling_lever(RollingLever lever, double r_i, double r_j, double delta, double length) {
   return HWY_DYNAMIC_DISPATCH(RollingLeverOne)(lever, r_i, r_j, delta, length);

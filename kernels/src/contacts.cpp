@@ -15,25 +15,33 @@ HWY_BEFORE_NAMESPACE();
 namespace mdem::HWY_NAMESPACE {
 namespace {
 
-/// The contacts [c, c + lanes) of cl: the discs' state gathered, the law, the results stored.
+/// The state of the discs cl_side[c, c + lanes) refers to: gathered for a vector, loaded for one
+/// lane (the same values).
+template <class D>
+HWY_INLINE Disc<D> load_discs(D d, const Particles& s, const std::uint32_t* side, std::size_t c) {
+  if constexpr (hn::MaxLanes(D()) == 1) {
+    const std::uint32_t q = side[c];
+    return {hn::LoadU(d, s.x.data() + q),      hn::LoadU(d, s.y.data() + q),
+            hn::LoadU(d, s.vx.data() + q),     hn::LoadU(d, s.vy.data() + q),
+            hn::LoadU(d, s.omega.data() + q),  hn::LoadU(d, s.radius.data() + q),
+            hn::LoadU(d, s.inv_mass.data() + q)};
+  } else {
+    const auto q = hn::BitCast(hn::Rebind<std::int64_t, D>(),
+                               hn::PromoteTo(hn::Rebind<std::uint64_t, D>(),
+                                             hn::LoadU(hn::Rebind<std::uint32_t, D>(), side + c)));
+    return {hn::GatherIndex(d, s.x.data(), q),     hn::GatherIndex(d, s.y.data(), q),
+            hn::GatherIndex(d, s.vx.data(), q),    hn::GatherIndex(d, s.vy.data(), q),
+            hn::GatherIndex(d, s.omega.data(), q), hn::GatherIndex(d, s.radius.data(), q),
+            hn::GatherIndex(d, s.inv_mass.data(), q)};
+  }
+}
+
+/// The contacts [c, c + lanes) of cl: the discs' state, the law, the results stored.
 template <LawVariant V, class D>
 HWY_INLINE void contact_block(D d, const LawConstants<D>& k, RollingLever lever, double length,
                               const Particles& s, ContactList& cl, std::size_t c) {
-  const hn::Rebind<std::uint32_t, D> du32;
-  const hn::Rebind<std::uint64_t, D> du64;
-  const hn::Rebind<std::int64_t, D> di64;
-  const auto a = hn::BitCast(di64, hn::PromoteTo(du64, hn::LoadU(du32, cl.i.data() + c)));
-  const auto b = hn::BitCast(di64, hn::PromoteTo(du64, hn::LoadU(du32, cl.j.data() + c)));
-  const DiscPair<D> pair{
-      hn::GatherIndex(d, s.x.data(), a),     hn::GatherIndex(d, s.y.data(), a),
-      hn::GatherIndex(d, s.vx.data(), a),    hn::GatherIndex(d, s.vy.data(), a),
-      hn::GatherIndex(d, s.omega.data(), a), hn::GatherIndex(d, s.radius.data(), a),
-      hn::GatherIndex(d, s.inv_mass.data(), a),
-      hn::GatherIndex(d, s.x.data(), b),     hn::GatherIndex(d, s.y.data(), b),
-      hn::GatherIndex(d, s.vx.data(), b),    hn::GatherIndex(d, s.vy.data(), b),
-      hn::GatherIndex(d, s.omega.data(), b), hn::GatherIndex(d, s.radius.data(), b),
-      hn::GatherIndex(d, s.inv_mass.data(), b)};
-  const Frame<D> g = pair_frame(d, pair, lever, length);
+  const Frame<D> g =
+      pair_frame(d, load_discs(d, s, cl.i.data(), c), load_discs(d, s, cl.j.data(), c), lever, length);
   Vec<D> u_s = hn::LoadU(d, cl.u_s.data() + c), theta_r = hn::LoadU(d, cl.theta_r.data() + c);
   const Forces<D> f = law<V>(d, k, g, u_s, theta_r);
   hn::StoreU(u_s, d, cl.u_s.data() + c);
@@ -46,6 +54,7 @@ HWY_INLINE void contact_block(D d, const LawConstants<D>& k, RollingLever lever,
   hn::StoreU(hn::MulAdd(f.fn, g.ny, hn::Mul(f.ft, g.nx)), d, cl.fy.data() + c);
   hn::StoreU(f.torque_i, d, cl.torque_i.data() + c);
   hn::StoreU(f.torque_j, d, cl.torque_j.data() + c);
+  const hn::Rebind<std::uint64_t, D> du64;
   const auto bit = [&](Mask<D> m, std::uint64_t value) {
     return hn::IfThenElseZero(hn::RebindMask(du64, m), hn::Set(du64, value));
   };

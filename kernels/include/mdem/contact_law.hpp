@@ -43,24 +43,27 @@ struct ContactParams {
   double rolling_length = 0.0;     // m, B of every contact when lever = fixed
 };
 
-/// What a contact law instance computes. Chosen once per run (or per contact class) from the
-/// parameters; the kernel is a compile-time specialisation, never a branch per pair.
-struct LawVariant {
-  bool rolling = true;   // rolling spring/dashpot/slider (alpha > 0 or M_c > 0)
-  bool cohesion = true;  // c and M_c terms
-  bool damping = true;   // normal, shear and rolling dashpots
-  bool friction = true;  // shear spring/dashpot/slider (mu > 0 or c > 0)
-  friend constexpr bool operator==(const LawVariant&, const LawVariant&) = default;
+/// Whether the parameters give the contact a rolling element (alpha > 0 or M_c > 0).
+constexpr bool has_rolling(const ContactParams& p) { return p.alpha > 0.0 || p.moment_cohesion > 0.0; }
+/// Whether they give it a shear element (mu != 0 or c != 0).
+constexpr bool has_friction(const ContactParams& p) { return p.mu != 0.0 || p.cohesion != 0.0; }
+
+/// What a contact law instance computes: a compile-time specialisation chosen once per force pass
+/// and contact class (variant_for), never a branch per pair. Each one that the scenes use and that
+/// saves more than a tenth of the force pass (bench/bench_contact_law.cpp, BM_pair_forces_variant):
+enum class LawVariant : std::uint8_t {
+  full,          // every element: normal, shear and rolling (any parameters)
+  no_rolling,    // alpha = M_c = 0: no rolling element (the alpha = 0 test, consolidation)
+  frictionless,  // alpha = M_c = 0 and mu = c = 0: nor a shear element (compaction, membranes)
 };
 
 /// The cheapest variant that reproduces the full law for these parameters: the same bits, except
-/// that without friction (mu = c = 0) the shear force and spring are +0 where the full law gives a
-/// signed zero (its slider caps them at +-0).
+/// that without friction the shear force and spring are +0 where the full law gives a signed zero
+/// (its slider caps them at +-0). Dashpots and cohesion have no variant: zero coefficients give
+/// the same numbers, and leaving them out saved a tenth of the pass at most, for scenes none runs.
 constexpr LawVariant variant_for(const ContactParams& p) {
-  return LawVariant{.rolling = p.alpha > 0.0 || p.moment_cohesion > 0.0,
-                    .cohesion = p.cohesion != 0.0 || p.moment_cohesion != 0.0,
-                    .damping = p.damping_ratio > 0.0 || p.eta_r > 0.0,
-                    .friction = p.mu != 0.0 || p.cohesion != 0.0};
+  if (has_rolling(p)) return LawVariant::full;
+  return has_friction(p) ? LawVariant::no_rolling : LawVariant::frictionless;
 }
 
 /// Per-contact history: the incremental shear and rolling springs. Zero for a new contact.
@@ -96,8 +99,16 @@ struct ContactResult {
 /// and returns forces and moments. dt in s. This is the one-lane instantiation of the law that the
 /// contact-wise passes run over the contact arrays (kernels/src/contact_law-inl.hpp), on the SIMD
 /// target the CPU supports; definitions in kernels/src/contact_law.cpp.
-template <LawVariant V = LawVariant{}>
+template <LawVariant V = LawVariant::full>
 ContactResult contact_law(const ContactParams& p, const ContactGeometry& g, ContactHistory& h, double dt);
+template <>
+ContactResult contact_law<LawVariant::full>(const ContactParams&, const ContactGeometry&, ContactHistory&, double);
+template <>
+ContactResult contact_law<LawVariant::no_rolling>(const ContactParams&, const ContactGeometry&, ContactHistory&,
+                                                  double);
+template <>
+ContactResult contact_law<LawVariant::frictionless>(const ContactParams&, const ContactGeometry&, ContactHistory&,
+                                                    double);
 
 /// Elastic energy stored in a contact (J per m of thickness), for F = -dE/dx checks.
 inline double contact_elastic_energy(const ContactParams& p, double delta, const ContactHistory& h) {
@@ -147,35 +158,14 @@ inline ContactGeometry disc_wall_geometry(const Wall& w, double x, double y, dou
   return g;
 }
 
-namespace detail {
-template <int Code, class F>
-decltype(auto) call_variant(F&& f) {
-  return f.template operator()<LawVariant{.rolling = (Code & 4) != 0, .cohesion = (Code & 2) != 0,
-                                          .damping = (Code & 1) != 0, .friction = (Code & 8) != 0}>();
-}
-}  // namespace detail
-
 /// Calls f.template operator()<V>() with the compile-time variant equal to v.
 template <class F>
 decltype(auto) dispatch_variant(LawVariant v, F&& f) {
-  const int code = (v.friction ? 8 : 0) | (v.rolling ? 4 : 0) | (v.cohesion ? 2 : 0) | (v.damping ? 1 : 0);
-  switch (code) {
-    case 0: return detail::call_variant<0>(f);
-    case 1: return detail::call_variant<1>(f);
-    case 2: return detail::call_variant<2>(f);
-    case 3: return detail::call_variant<3>(f);
-    case 4: return detail::call_variant<4>(f);
-    case 5: return detail::call_variant<5>(f);
-    case 6: return detail::call_variant<6>(f);
-    case 7: return detail::call_variant<7>(f);
-    case 8: return detail::call_variant<8>(f);
-    case 9: return detail::call_variant<9>(f);
-    case 10: return detail::call_variant<10>(f);
-    case 11: return detail::call_variant<11>(f);
-    case 12: return detail::call_variant<12>(f);
-    case 13: return detail::call_variant<13>(f);
-    case 14: return detail::call_variant<14>(f);
-    default: return detail::call_variant<15>(f);
+  switch (v) {
+    case LawVariant::no_rolling: return f.template operator()<LawVariant::no_rolling>();
+    case LawVariant::frictionless: return f.template operator()<LawVariant::frictionless>();
+    case LawVariant::full:
+    default: return f.template operator()<LawVariant::full>();
   }
 }
 
