@@ -14,6 +14,8 @@
 //    computed and selected per lane.
 // Targets without FMA (SSE4 and older) round a MulAdd twice: their last bits differ from AVX2's
 // and AVX-512's, which agree.
+// The vectors travel in small structs (LawConstants, Frame, Forces): fine for x86's fixed-size
+// vectors, not for Arm SVE's or RISC-V V's sizeless ones (not built for).
 #if defined(MDEM_CONTACT_LAW_INL_HPP_) == defined(HWY_TARGET_TOGGLE)
 #ifdef MDEM_CONTACT_LAW_INL_HPP_
 #undef MDEM_CONTACT_LAW_INL_HPP_

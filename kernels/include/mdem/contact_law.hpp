@@ -1,7 +1,9 @@
 // The MDEM contact law (Iwashita & Oda 1998): Cundall's spring-dashpot-slider contact plus a
 // rolling spring, dashpot and slider. One stateless function serves disc-disc, disc-wall and
 // disc-membrane contacts and the tests; the geometry front ends below turn positions into the
-// contact frame it takes.
+// contact frame it takes. The law itself is written once, on SIMD vectors, in
+// kernels/src/contact_law-inl.hpp: the contact passes run it a vector of contacts at a time, the
+// functions below one contact at a time, with the same bits.
 //
 // Conventions (spec section 2):
 //   n  unit normal from body i to body j;  t = (-n_y, n_x)
