@@ -193,16 +193,27 @@ def save(fig, path):
 # Fig. 6: all runs on one chart
 
 def fig6(runs, path, labels=None):
+    """The stress ratio both ways (the contact average sigma11/sigma22, and the boundary ratio: the
+    platens' stress over the membranes' p0) and eps_v against eps11, one colour per run."""
     labels = labels or [r.label for r in runs]
-    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(6.5, 7.5))
-    for run, lab in zip(runs, labels):
+    boundary = any("boundary_ratio" in r.history for r in runs)
+    n = 3 if boundary else 2
+    fig, axes = plt.subplots(n, 1, sharex=True, figsize=(6.5, 3.2 * n + 1.0))
+    top, bottom = axes[0], axes[-1]
+    for k, (run, lab) in enumerate(zip(runs, labels)):
         h = run.history
         e11 = 100 * h["eps11"]
-        top.plot(e11, h["stress_ratio"], label=lab)
-        bottom.plot(e11, 100 * h["epsv"], label=lab)
-    top.set_ylabel(r"stress ratio $\sigma_{11}/\sigma_{22}$")
+        colour = "C%d" % k
+        top.plot(e11, h["stress_ratio"], color=colour, label=lab)
+        if boundary and "boundary_ratio" in h:
+            axes[1].plot(e11, h["boundary_ratio"], color=colour, label=lab)
+        bottom.plot(e11, 100 * h["epsv"], color=colour, label=lab)
+    top.set_ylabel(r"$\sigma_{11}/\sigma_{22}$ (contact average)")
     top.grid(alpha=0.3)
     top.legend()
+    if boundary:
+        axes[1].set_ylabel(r"$\sigma_{11}^{platen}/p_0$ (boundary)")
+        axes[1].grid(alpha=0.3)
     bottom.axhline(0, color="0.6", lw=0.8)
     bottom.set_xlabel(r"axial strain $\varepsilon_{11}$ (%)")
     bottom.set_ylabel(r"volumetric strain $\varepsilon_v$ (%), compression +")
