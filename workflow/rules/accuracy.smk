@@ -33,7 +33,7 @@ rule accuracy:
 
 
 rule accuracy_chart:
-    input: lambda w: summaries(list(accuracy_runs().values()) + [accuracy_run(ACCURACY["reference"])])
+    input: lambda w: done(list(accuracy_runs().values()) + [accuracy_run(ACCURACY["reference"])])
     output: png=FIGURES + "/accuracy_pareto.png", md=RUNS + "/sens/accuracy.md"
     log: LOGS + "/accuracy_chart.log"
     params:
@@ -46,7 +46,7 @@ rule accuracy_chart:
 
 
 rule accuracy_table:
-    input: lambda w: summaries(accuracy_run(p) for p in ACCURACY["table"])
+    input: lambda w: done(accuracy_run(p) for p in ACCURACY["table"])
     output: RUNS + "/sens/table.md"
     log: LOGS + "/accuracy_table.log"
     params: runs=lambda w: " ".join(accuracy_run(p).folder for p in ACCURACY["table"])

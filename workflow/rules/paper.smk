@@ -19,7 +19,7 @@ rule paper:
 
 
 rule paper_figures:
-    input: lambda w: summaries(paper_runs())
+    input: lambda w: done(paper_runs())
     output: PAPER_FIGURES
     log: LOGS + "/paper_figures.log"
     params: runs=lambda w: " ".join(r.folder for r in paper_runs())
@@ -27,7 +27,7 @@ rule paper_figures:
 
 
 rule paper_table:
-    input: lambda w: summaries(paper_runs())
+    input: lambda w: done(paper_runs())
     output: md=RUNS + "/paper_table.md", json=RUNS + "/paper_table.json"
     log: LOGS + "/paper_table.log"
     params: runs=lambda w: " ".join(r.folder for r in paper_runs())

@@ -1,7 +1,13 @@
 # The two rules every study's runs go through: `mdem prepare` once per reference assembly, and
 # `mdem run` (or `mdem run --resume`) once per run folder. A study registers its runs in
-# REGISTRY (mdemflow.Registry) when one of its targets is asked for; a run folder's summary.json
-# is its target (mdem writes it last, atomically: it is there only when the run is complete).
+# REGISTRY (mdemflow.Registry) when one of its targets is asked for.
+#
+# The target of a run folder RUN is RUN.done, which Snakemake touches when the job ends well
+# (and of an assembly folder, KEY.done). Not summary.json: a job's outputs stay marked
+# incomplete until Snakemake has noted its end, so a study stopped (Ctrl-C) just as a run
+# ended would find a complete run's summary.json "incomplete", and --rerun-incomplete would
+# delete it and run it again. A missing RUN.done only asks run_mdem.py again, which sees the
+# complete run (summary.json) and runs nothing.
 
 _LOADERS = []  # the studies' loaders, in order (each registers its runs once)
 
@@ -41,8 +47,9 @@ def prepare_of(folder):
     return REGISTRY.prepare[folder]
 
 
-def summaries(runs):
-    return [r.folder + "/summary.json" for r in runs]
+def done(runs):
+    """The targets of runs: RUN.done for each (the run folder RUN is then complete)."""
+    return [r.folder + ".done" for r in runs]
 
 
 # The reference assembly of a group of runs: mdem prepare into ASSEMBLIES/KEY and the shared
@@ -51,7 +58,7 @@ def summaries(runs):
 # first may change (a sweep grows) without rerunning the preparation, and so every run after it.
 # Not resumable (mdem does not checkpoint the preparation): a stopped one is prepared again.
 rule prepare:
-    output: ASSEMBLIES + "/{key}/reference.json"
+    output: touch(ASSEMBLIES + "/{key}.done")
     log: ASSEMBLIES + "/{key}.log"
     wildcard_constraints: key="[0-9a-f]{16}"
     threads: config["threads"]["prepare"]
@@ -61,13 +68,17 @@ rule prepare:
               " --force --quiet > {log} 2>&1")
 
 
-# One run: run_mdem.py starts it, continues it from its checkpoint (mdem run --resume) or starts
-# it afresh, as the folder says, and becomes mdem. params.scene is the digest of its effective
-# scene: a changed scene value reruns exactly the runs it changes. The log, FOLDER.log, keeps
-# every attempt (each begins with a "run_mdem:" line saying resume, fresh or force, and why).
+# One run: run_mdem.py starts it, continues it from its checkpoint (mdem run --resume), starts
+# it afresh or sees it complete, as the folder says, and becomes mdem. params.scene is the
+# digest of its effective scene: a changed scene value reruns exactly the runs it changes. The
+# assembly is an ancient() input: its folder name is the digest of the values that shape it,
+# so a prepare job that ran again (same values) does not make its runs look out of date. The
+# job's log, RUN.log, begins "run_mdem: TIME: MODE: why" (MODE fresh, resume, force or done);
+# Snakemake starts it anew for each attempt, RUN/log.txt (mdem's) keeps the whole run.
 rule run:
-    input: lambda w: run_of(w.run).assembly + "/reference.json"
-    output: "{run}/summary.json"
+    input: lambda w: ancient(run_of(w.run).assembly + ".done")
+    output: touch("{run}.done")
+    wildcard_constraints: run="(?!%s/).+" % re.escape(ASSEMBLIES)  # ASSEMBLIES/KEY.done: rule prepare
     log: "{run}.log"
     params:
         scene=lambda w: run_of(w.run).digest,

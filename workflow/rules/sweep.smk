@@ -40,7 +40,7 @@ rule sweep:
 
 
 rule sweep_table:
-    input: lambda w: summaries(the_sweep(w.name)["runs"])
+    input: lambda w: done(the_sweep(w.name)["runs"])
     output: RUNS + "/sweeps/{name}/summary.csv"
     log: RUNS + "/sweeps/{name}/summary.log"
     params:

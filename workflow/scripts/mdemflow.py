@@ -38,9 +38,9 @@ class StudyError(Exception):
     """A study that cannot be run (bad config, bad scene value); the message names the key."""
 
 
-def toml_value(v, top=True):
-    """A YAML value as the VALUE of `--set KEY=VALUE` (TOML). Strings go as written (mdem takes
-    unquoted strings, and YAML 1.1 reads 1e-5 as a string), inside arrays they are quoted."""
+def toml_value(v):
+    """A YAML value as the VALUE of `--set KEY=VALUE` (TOML). A string that reads as a number goes
+    as written (YAML 1.1 reads 1e-5 as a string), other strings quoted."""
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, int):
@@ -48,11 +48,11 @@ def toml_value(v, top=True):
     if isinstance(v, float):
         return repr(v)
     if isinstance(v, str):
-        if top or re.fullmatch(r"[+-]?(\d[\d_]*)?\.?\d*([eE][+-]?\d+)?", v) and any(c.isdigit() for c in v):
+        if re.fullmatch(r"[+-]?(\d[\d_]*)?\.?\d*([eE][+-]?\d+)?", v) and any(c.isdigit() for c in v):
             return v
         return json.dumps(v)
     if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(toml_value(x, top=False) for x in v) + "]"
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
     raise StudyError("a value of type %s (%r) has no TOML form" % (type(v).__name__, v))
 
 

@@ -1,22 +1,27 @@
 #!/usr/bin/python3
-"""One run of a study: start it, continue it, or start it afresh, then become `mdem run`.
+"""One run of a study: start it, continue it, start it afresh, or see it is complete; then become
+`mdem run`.
 
     run_mdem.py --mdem BIN --out DIR --threads N --log LOG -- SCENE [--set KEY=VALUE]...
 
-What the folder DIR holds decides:
-  - DIR/checkpoint.state, and DIR/scene.toml is the effective scene of SCENE and the overrides
-    (run.threads aside): the run was interrupted in its compression:
+What the folder DIR holds decides (the scene compared is the effective scene of SCENE and the
+overrides, `mdem check`, run.threads aside: results do not depend on it):
+  - DIR/summary.json and the same scene in DIR/scene.toml: the run is complete (mdem writes
+    summary.json last); nothing is run. Snakemake asks again when it was stopped before it
+    noted the job's end (RUN.done).
+  - DIR/checkpoint.state and the same scene: the run was interrupted in its compression:
         mdem run --resume DIR --threads N
   - DIR missing or empty:                         mdem run SCENE --set ... --out DIR --threads N
-  - anything else (a complete run whose scene changed, a run stopped before its first
-    checkpoint, a checkpoint of another scene):   the same with --force (a fresh run)
-A complete run with the same scene is never started here: Snakemake sees its summary.json.
+  - anything else (a run of another scene, a run stopped before its first checkpoint):
+                                                  the same with --force (a fresh run)
 
-The decision goes to LOG (appended, one line), then this process execs mdem with its output
-appended to LOG, so a signal to the job (Ctrl-C, SIGTERM from Snakemake or Slurm) reaches mdem
-once, as mdem wants it: it writes its checkpoint and exits with 130 / 143. mdem keeps LOG locked
-(flock) while it runs: a second job on the same folder (e.g. a new Snakemake while an orphaned
-mdem still runs) is refused instead of writing into it at the same time.
+The decision goes to LOG ("run_mdem: TIME: MODE: why" and the command; Snakemake starts the
+job's log anew for each attempt, mdem's own DIR/log.txt keeps the whole run, a resume appends
+to it), then this process execs mdem with its output appended to LOG, so a signal to the job
+(Ctrl-C, SIGTERM from Snakemake or Slurm) reaches mdem once, as mdem wants it: it writes its
+checkpoint and exits with 130 / 143. mdem keeps .NAME.lock beside DIR locked (flock) while it
+runs: a second job on the same folder (a new Snakemake while an orphaned mdem still runs) is
+refused instead of writing into it at the same time.
 """
 import argparse
 import fcntl
@@ -29,25 +34,32 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from mdemflow import Mdem, StudyError, without_threads  # noqa: E402
 
 
+def changed_keys(there, wanted):
+    return sorted("%s.%s" % (t, k) for t in set(there) | set(wanted)
+                  for k in set(there.get(t, {})) | set(wanted.get(t, {}))
+                  if there.get(t, {}).get(k) != wanted.get(t, {}).get(k))
+
+
 def decide(mdem, out, scene, sets):
-    """(mode, reason): mode 'resume', 'fresh' or 'force'."""
+    """(mode, why): mode 'done', 'resume', 'fresh' or 'force'."""
     if not os.path.isdir(out) or not os.listdir(out):
         return "fresh", "no run in %s yet" % out
-    if os.path.exists(os.path.join(out, "checkpoint.state")):
-        try:
-            with open(os.path.join(out, "scene.toml"), "rb") as f:
-                there = without_threads(tomllib.load(f))
-        except (OSError, tomllib.TOMLDecodeError) as e:
-            return "force", "a checkpoint, but no readable scene.toml (%s)" % e
-        wanted = without_threads(mdem.check(scene, sets))
-        if there == wanted:
-            return "resume", "interrupted in its compression (checkpoint.state)"
-        changed = sorted("%s.%s" % (t, k) for t in set(there) | set(wanted)
-                         for k in set(there.get(t, {})) | set(wanted.get(t, {}))
-                         if there.get(t, {}).get(k) != wanted.get(t, {}).get(k))
-        return "force", "the checkpoint is of another scene (changed: %s)" % ", ".join(changed)
-    if os.path.exists(os.path.join(out, "final.state")):
-        return "force", "a complete run of another scene (or a forced rerun)"
+    try:
+        with open(os.path.join(out, "scene.toml"), "rb") as f:
+            there = without_threads(tomllib.load(f))
+    except (OSError, tomllib.TOMLDecodeError) as e:
+        return "force", "no readable scene.toml there (%s)" % e
+    changed = changed_keys(there, without_threads(mdem.check(scene, sets)))
+    if changed:
+        return "force", "the run there is of another scene (changed: %s)" % ", ".join(changed)
+    checkpoint = os.path.join(out, "checkpoint.state")
+    if os.path.exists(os.path.join(out, "summary.json")):
+        if os.path.exists(checkpoint):  # stopped between summary.json and the checkpoint's removal
+            os.remove(checkpoint)
+            return "done", "complete (summary.json); removed the checkpoint it had no time to remove"
+        return "done", "complete (summary.json): nothing to run"
+    if os.path.exists(checkpoint):
+        return "resume", "interrupted in its compression (checkpoint.state)"
     return "force", "a run that stopped before its first checkpoint"
 
 
@@ -65,28 +77,38 @@ def main():
         ap.error("after the scene: only --set KEY=VALUE pairs")
     values = sets[1::2]
 
+    out = os.path.abspath(a.out)
+    os.makedirs(os.path.dirname(out), exist_ok=True)
+    lock_path = os.path.join(os.path.dirname(out), "." + os.path.basename(out) + ".lock")
+    lock = os.open(lock_path, os.O_WRONLY | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        sys.exit("run_mdem: %s is locked: another mdem is still writing %s (an orphan of a killed "
+                 "Snakemake?); let it end, or stop it, then run again" % (lock_path, a.out))
     os.makedirs(os.path.dirname(os.path.abspath(a.log)), exist_ok=True)
     log = os.open(a.log, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
     try:
-        fcntl.flock(log, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
-        sys.exit("run_mdem: %s is locked: another mdem is still writing %s (an orphan of a killed "
-                 "Snakemake?); let it end, or stop it, then run again" % (a.log, a.out))
-    try:
-        mode, reason = decide(Mdem(a.mdem), a.out, a.scene, values)
+        mode, why = decide(Mdem(a.mdem), a.out, a.scene, values)
     except StudyError as e:
         sys.exit("run_mdem: %s" % e)
-    if mode == "resume":
+    if mode == "done":
+        cmd = []
+    elif mode == "resume":
         cmd = [a.mdem, "run", "--resume", a.out, "--threads", str(a.threads), "--quiet"]
     else:
         cmd = [a.mdem, "run", a.scene] + sets + ["--out", a.out, "--threads", str(a.threads), "--quiet"]
         if mode == "force":
             cmd.append("--force")
-    line = "run_mdem: %s: %s: %s\n  %s\n" % (time.strftime("%Y-%m-%d %H:%M:%S"), mode, reason, " ".join(cmd))
+    line = "run_mdem: %s: %s: %s\n" % (time.strftime("%Y-%m-%d %H:%M:%S"), mode, why)
+    if cmd:
+        line += "  " + " ".join(cmd) + "\n"
     os.write(log, line.encode())
     os.write(2, line.encode())
-    # mdem inherits the locked log as its stdout and stderr
-    os.set_inheritable(log, True)
+    if not cmd:
+        return
+    # mdem inherits the lock, and the log as its stdout and stderr
+    os.set_inheritable(lock, True)
     os.dup2(log, 1)
     os.dup2(log, 2)
     os.execv(a.mdem, cmd)
