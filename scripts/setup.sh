@@ -7,7 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(cmake make g++ libeigen3-dev libvtk9-dev libgtest-dev libbenchmark-dev
-          libtomlplusplus-dev libcli11-dev voro++-dev libhwy-dev)
+          libtomlplusplus-dev libcli11-dev voro++-dev libhwy-dev
+          snakemake python3-matplotlib)  # the studies (workflow/Snakefile) and their charts
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -47,3 +47,15 @@ target_compile_definitions(test_contacts PRIVATE HWY_COMPILE_ALL_ATTAINABLE HWY_
 if(MDEM_SANITIZE AND TARGET test_scene AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(test_scene.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 endif()
+
+# The studies workflow (workflow/Snakefile, README "Studies"): a 2 x 2 sweep of a 2000-disc
+# specimen stopped by SIGINT and resumed with the same command, bad sweep configs refused, the
+# paper's plan, byte-identity with mdem run (tests/workflow/test_sweep_resume.py, about a
+# minute). Skipped when snakemake is not installed (scripts/setup.sh installs it); not in the
+# sanitizer build (the resume paths it drives are test_app_resume's there).
+if(MDEM_WITH_VTK AND NOT MDEM_SANITIZE)
+  add_test(NAME workflow.sweep_resume
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/workflow/test_sweep_resume.py $<TARGET_FILE:mdem>)
+  set_tests_properties(workflow.sweep_resume PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
+                       ENVIRONMENT "OMP_WAIT_POLICY=passive")
+endif()
