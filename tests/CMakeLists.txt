@@ -50,12 +50,13 @@ endif()
 
 # The studies workflow (workflow/Snakefile, README "Studies"): a 2 x 2 sweep of a 2000-disc
 # specimen stopped by SIGINT and resumed with the same command, bad sweep configs refused, the
-# paper's plan, byte-identity with mdem run (test_sweep_resume.py, about a minute); the Slurm
+# paper's plan and the paper on the small scene, byte-identity with mdem run (test_studies.py,
+# about a minute and a half); the Slurm
 # profile through stand-ins for sbatch, sacct and scancel (test_slurm_profile.py, under a
 # minute). Skipped when snakemake is not installed (scripts/setup.sh installs it); not in the
 # sanitizer build (the resume paths they drive are test_app_resume's there).
 if(MDEM_WITH_VTK AND NOT MDEM_SANITIZE)
-  foreach(t sweep_resume slurm_profile)
+  foreach(t studies slurm_profile)
     add_test(NAME workflow.${t}
              COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/workflow/test_${t}.py $<TARGET_FILE:mdem>)
     set_tests_properties(workflow.${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900

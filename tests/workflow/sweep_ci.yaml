@@ -1,4 +1,4 @@
-# The workflow test's sweep (tests/workflow/test_sweep_resume.sh): 2 alpha x 2 seeds of a
+# The workflow test's sweep (tests/workflow/test_studies.py): 2 alpha x 2 seeds of a
 # 2000-disc specimen (the paper's frame scaled by sqrt(2000/15840), same solid fraction), the
 # small scene's 20000 compression cycles, a checkpoint every 1000 of them.
 name: ci

@@ -10,11 +10,13 @@ threads:
   run: 1                        # mdem run --threads: on 2 cores two 1-thread runs side by side beat
                                 # one 2-thread run after another (results do not depend on it)
 
-# snakemake paper: the reference assembly once, alpha = 0, 1, 5 from it, figures and table
+# snakemake paper: the reference assembly once, alpha = 0, 1, 5 from it, figures and table.
+# NAME: {scene: FILE, set: {KEY: VALUE}}; the run folder is RUNS/NAME. A --configfile of your
+# own replaces entries key by key (give them in the same form, a mapping).
 paper:
-  alpha0: scenes/biaxial_alpha0.toml
-  alpha1: scenes/biaxial_alpha1.toml
-  alpha5: scenes/biaxial_alpha5.toml
+  alpha0: {scene: scenes/biaxial_alpha0.toml}
+  alpha1: {scene: scenes/biaxial_alpha1.toml}
+  alpha5: {scene: scenes/biaxial_alpha5.toml}
 paper_set: {}                   # overrides for the three, e.g. {loading.cycles: 100000} (--preset fast)
 
 # snakemake accuracy: the variants of docs/accuracy.md (needs the paper's alpha5 and alpha1)

@@ -13,10 +13,9 @@ with open(config["accuracy"]) as _f:
 def accuracy_runs():
     paper_runs()  # the reference and the alpha = 1 run are the paper's
     runs = {}
-    for name, v in ACCURACY["runs"].items():
-        sets = ["%s=%s" % (k, mdemflow.toml_value(x)) for k, x in (v.get("set") or {}).items()]
+    for name, entry in ACCURACY["runs"].items():
         try:
-            runs[name] = REGISTRY.add(os.path.join(RUNS, "sens", name), v["scene"], sets)
+            runs[name] = REGISTRY.add(os.path.join(RUNS, "sens", name), *mdemflow.run_entry(entry))
         except mdemflow.StudyError as e:
             raise mdemflow.StudyError("%s: runs.%s: %s" % (config["accuracy"], name, e))
     return runs

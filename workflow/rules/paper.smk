@@ -10,8 +10,15 @@ PAPER_FIGURES = [FIGURES + "/fig6.png"] + [
 
 @study_loader
 def paper_runs():
-    sets = ["%s=%s" % (k, mdemflow.toml_value(v)) for k, v in (config.get("paper_set") or {}).items()]
-    return [REGISTRY.add(os.path.join(RUNS, name), scene, sets) for name, scene in config["paper"].items()]
+    runs = []
+    for name, entry in config["paper"].items():
+        try:
+            scene, sets = mdemflow.run_entry(entry)
+            runs.append(REGISTRY.add(os.path.join(RUNS, name), scene,
+                                     mdemflow.overrides(config.get("paper_set")) + sets))
+        except mdemflow.StudyError as e:
+            raise mdemflow.StudyError("config paper.%s: %s" % (name, e))
+    return runs
 
 
 rule paper:

@@ -56,6 +56,23 @@ def toml_value(v):
     raise StudyError("a value of type %s (%r) has no TOML form" % (type(v).__name__, v))
 
 
+def overrides(mapping):
+    """{KEY: VALUE} (YAML) -> [KEY=VALUE, ...] for --set"""
+    if not isinstance(mapping or {}, dict):
+        raise StudyError("set: expected a mapping KEY: VALUE, got %r" % (mapping,))
+    return ["%s=%s" % (k, toml_value(v)) for k, v in (mapping or {}).items()]
+
+
+def run_entry(entry):
+    """A study's run as configured, a scene file or {scene: FILE, set: {KEY: VALUE}} ->
+    (scene, [KEY=VALUE, ...])"""
+    if isinstance(entry, str):
+        return entry, []
+    if not isinstance(entry, dict) or not isinstance(entry.get("scene"), str) or set(entry) - {"scene", "set"}:
+        raise StudyError("expected a scene file or {scene: FILE, set: {KEY: VALUE}}, got %r" % (entry,))
+    return entry["scene"], overrides(entry.get("set"))
+
+
 def set_args(sets):
     """[KEY=VALUE, ...] -> [--set, KEY=VALUE, ...]"""
     return [a for s in sets for a in ("--set", s)]
@@ -192,10 +209,8 @@ def load_sweep(path, mdem):
         raise StudyError("%s: scene: %s: no such file" % (where, scene))
 
     fixed = cfg.get("set") or {}
-    if not isinstance(fixed, dict):
-        raise StudyError("%s: set: expected a mapping KEY: VALUE" % where)
-    fixed_sets = ["%s=%s" % (k, toml_value(v)) for k, v in fixed.items()]
     try:
+        fixed_sets = overrides(fixed)
         mdem.check(scene, fixed_sets)
     except StudyError as e:
         raise StudyError("%s: set: %s" % (where, e))

@@ -6,9 +6,10 @@
 
 What the folder DIR holds decides (the scene compared is the effective scene of SCENE and the
 overrides, `mdem check`, run.threads aside: results do not depend on it):
-  - DIR/summary.json and the same scene in DIR/scene.toml: the run is complete (mdem writes
-    summary.json last); nothing is run. Snakemake asks again when it was stopped before it
-    noted the job's end (RUN.done).
+  - DIR/summary.json and the same scene in DIR/scene.toml ([run] aside: threads, kernel and
+    cache do not change the results): the run is complete (mdem writes summary.json last);
+    nothing is run. Snakemake asks again when it was stopped before it noted the job's end
+    (RUN.done), or of a run made before the workflow (scripts/reproduce.sh, mdem run).
   - DIR/checkpoint.state and the same scene: the run was interrupted in its compression:
         mdem run --resume DIR --threads N
   - DIR missing or empty:                         mdem run SCENE --set ... --out DIR --threads N
@@ -46,18 +47,25 @@ def decide(mdem, out, scene, sets):
         return "fresh", "no run in %s yet" % out
     try:
         with open(os.path.join(out, "scene.toml"), "rb") as f:
-            there = without_threads(tomllib.load(f))
+            there = tomllib.load(f)
     except (OSError, tomllib.TOMLDecodeError) as e:
         return "force", "no readable scene.toml there (%s)" % e
-    changed = changed_keys(there, without_threads(mdem.check(scene, sets)))
-    if changed:
-        return "force", "the run there is of another scene (changed: %s)" % ", ".join(changed)
+    wanted = mdem.check(scene, sets)
     checkpoint = os.path.join(out, "checkpoint.state")
     if os.path.exists(os.path.join(out, "summary.json")):
+        # complete: the [run] table (threads, kernel, cache) does not change a run's results, so a
+        # run made before (scripts/reproduce.sh, mdem run) with the same scene is taken as it is
+        changed = changed_keys(*(dict(s, run={}) for s in (there, wanted)))
+        if changed:
+            return "force", "a complete run of another scene (changed: %s)" % ", ".join(changed)
         if os.path.exists(checkpoint):  # stopped between summary.json and the checkpoint's removal
             os.remove(checkpoint)
             return "done", "complete (summary.json); removed the checkpoint it had no time to remove"
         return "done", "complete (summary.json): nothing to run"
+    # mdem run --resume refuses any change but run.threads
+    changed = changed_keys(without_threads(there), without_threads(wanted))
+    if changed:
+        return "force", "the run there is of another scene (changed: %s)" % ", ".join(changed)
     if os.path.exists(checkpoint):
         return "resume", "interrupted in its compression (checkpoint.state)"
     return "force", "a run that stopped before its first checkpoint"

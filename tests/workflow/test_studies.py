@@ -14,9 +14,11 @@
   3. a resumed run's history.csv and final.state are byte-identical to `mdem run` of the same
      scene and overrides run straight through in a folder of its own (its own preparation);
   4. nothing to do when started again; a changed fixed value reruns the four runs and no
-     preparation; another seed runs that seed's two points and its preparation only (dry runs).
+     preparation; another seed runs that seed's two points and its preparation only (dry runs);
+  5. `snakemake paper` on the 500-disc scene (workflow/config/paper_small.yaml): one preparation,
+     the three runs from its assembly, every figure and the table of the three.
 
-    tests/workflow/test_sweep_resume.py BUILD/app/mdem      (from anywhere; ctest: workflow.sweep_resume)
+    tests/workflow/test_studies.py BUILD/app/mdem      (from anywhere; ctest: workflow.studies)
 Exit 77 (ctest: skipped) when snakemake is not installed.
 """
 import csv
@@ -221,6 +223,26 @@ def main():
             f.write(new)
         code, out = smk("sweep", "-n", config=["sweep=" + path])
         check(code == 0 and job_counts(out) == want, "%s reruns %s (got %s)" % (what, want, job_counts(out)))
+
+    # 5. the paper's rules, on the small scene
+    figures = os.path.join(tmp, "figures")
+    code, out = smk("paper", "--configfile", os.path.join(ROOT, "workflow", "config", "paper_small.yaml"),
+                    config=["figures=" + figures])
+    counts = job_counts(out)
+    check(code == 0 and counts == {"prepare": 1, "run": 3, "paper_figures": 1, "paper_table": 1, "paper": 1},
+          "paper on the small scene: %s (exit %d)" % (counts, code))
+    pngs = sorted(f for f in os.listdir(figures) if f.endswith(".png")) if os.path.isdir(figures) else []
+    check(len(pngs) == 19 and all(os.path.getsize(os.path.join(figures, f)) > 1000 for f in pngs),
+          "19 figures (fig6 and six of each run): %s" % " ".join(pngs))
+    with open(os.path.join(runs, "paper_table.md")) as f:
+        table = [line.split("|")[1].strip() for line in f if line.startswith("| alpha")]
+    check(table == ["alpha0", "alpha1", "alpha5"], "paper_table.md: a row per run (%s)" % table)
+    caches = set()
+    for name in ("alpha0", "alpha1", "alpha5"):
+        with open(os.path.join(runs, name, "reference.json")) as f:
+            r = json.load(f)
+        caches.add((r["cache_file"], r["from_cache"]))
+    check(len(caches) == 1 and caches.pop()[1], "the three runs from one cached assembly")
 
     print("workflow test: %.1f s, %s" % (time.time() - t0, "FAILED: %d" % len(failures) if failures else "passed"))
     if not failures:
