@@ -11,5 +11,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 runs=${1:-runs}
 snakemake accuracy --cores "${JOBS:-2}" \
-  --config runs="$runs" cache="$runs/.mdem-cache" figures="${FIGURES_DIR:-docs/figures}"
+  --config runs="$runs" figures="${FIGURES_DIR:-docs/figures}"
 cat "$runs/sens/accuracy.md" "$runs/sens/table.md"

@@ -3,7 +3,7 @@
 # analysed, with every figure written into docs/figures/ (or FIGURES_DIR): the workflow's
 # `paper` target (workflow/Snakefile, README "Studies"), with these folders.
 #   scripts/reproduce.sh [RUNS_DIR]        default RUNS_DIR: runs
-# The reference assembly is prepared once (about 1 min) and cached in RUNS_DIR/.mdem-cache; the
+# The reference assembly is prepared once (about half a minute) and cached in RUNS_DIR/.mdem-cache; the
 # three compressions then run side by side, one thread each (THREADS=N for N each), as many at
 # a time as there are cores. Complete runs of the same scene are kept (remove a run folder to
 # redo it); an interrupted run is continued from its checkpoint: run the script again.
@@ -21,5 +21,5 @@ for p in python3-numpy python3-vtk9; do
   fi
 done
 snakemake paper --cores "$(nproc)" --set-threads run="${THREADS:-1}" \
-  --config runs="$runs" cache="$runs/.mdem-cache" figures="$figures"
+  --config runs="$runs" figures="$figures"
 echo "reproduce: runs in $runs, figures in $figures, the findings in $runs/paper_table.md"

@@ -70,7 +70,7 @@ def main():
     runs = os.path.join(tmp, "runs")
     env = dict(os.environ, PATH=os.path.join(fake, "bin") + ":" + os.environ["PATH"], OMP_WAIT_POLICY="passive")
     cmd = [snakemake, "--profile", "workflow/profiles/slurm", "sweep", "--config", "sweep=" + sweep,
-           "runs=" + runs, "cache=" + os.path.join(runs, ".mdem-cache"), "mdem=" + mdem]
+           "runs=" + runs, "mdem=" + mdem]
     p = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     failures = []
 

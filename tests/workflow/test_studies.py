@@ -65,7 +65,7 @@ def main():
         return 77
     tmp = tempfile.mkdtemp(prefix="mdem-workflow-")
     runs = os.path.join(tmp, "runs")
-    config = ["mdem=" + mdem, "runs=" + runs, "cache=" + os.path.join(runs, ".mdem-cache")]
+    config = ["mdem=" + mdem, "runs=" + runs]
     env = dict(os.environ, OMP_WAIT_POLICY="passive")
 
     def command(args, extra):

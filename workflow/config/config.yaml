@@ -3,7 +3,7 @@
 mdem: build/app/mdem            # the mdem binary (scripts/setup.sh builds it)
 python: /usr/bin/python3        # Debian's python3, with python3-matplotlib (figures, charts)
 runs: runs                      # run folders: RUNS/alpha0, RUNS/sens/NAME, RUNS/sweeps/NAME/POINT
-cache: runs/.mdem-cache         # the reference assemblies, shared by every study (run.cache)
+cache: ""                       # the reference assemblies, shared by every study (run.cache); "": RUNS/.mdem-cache
 figures: runs/figures           # the paper's figures and the accuracy chart (reproduce.sh: docs/figures)
 threads:
   prepare: 2                    # mdem prepare --threads (one job prepares, the runs wait for it)
