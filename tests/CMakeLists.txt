@@ -51,9 +51,8 @@ endif()
 # The studies workflow (workflow/Snakefile, README "Studies"): a 2 x 2 sweep of a 2000-disc
 # specimen stopped by SIGINT and resumed with the same command, bad sweep configs refused, the
 # paper's plan and the paper on the small scene, byte-identity with mdem run (test_studies.py,
-# about a minute and a half); the Slurm
-# profile through stand-ins for sbatch, sacct and scancel (test_slurm_profile.py, under a
-# minute). Skipped when snakemake is not installed (scripts/setup.sh installs it); not in the
+# about 70 s); the Slurm profile through stand-ins for sbatch, sacct and scancel
+# (test_slurm_profile.py, about 50 s). Skipped when snakemake is not installed (scripts/setup.sh installs it); not in the
 # sanitizer build (the resume paths they drive are test_app_resume's there).
 if(MDEM_WITH_VTK AND NOT MDEM_SANITIZE)
   foreach(t studies slurm_profile)
