@@ -47,3 +47,18 @@ target_compile_definitions(test_contacts PRIVATE HWY_COMPILE_ALL_ATTAINABLE HWY_
 if(MDEM_SANITIZE AND TARGET test_scene AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(test_scene.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 endif()
+
+# The studies workflow (workflow/Snakefile, README "Studies"): a 2 x 2 sweep of a 2000-disc
+# specimen stopped by SIGINT and resumed with the same command, bad sweep configs refused, the
+# paper's plan and the paper on the small scene, byte-identity with mdem run (test_studies.py,
+# about 70 s); the Slurm profile through stand-ins for sbatch, sacct and scancel
+# (test_slurm_profile.py, about 50 s). Skipped when snakemake is not installed (scripts/setup.sh installs it); not in the
+# sanitizer build (the resume paths they drive are test_app_resume's there).
+if(MDEM_WITH_VTK AND NOT MDEM_SANITIZE)
+  foreach(t studies slurm_profile)
+    add_test(NAME workflow.${t}
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/workflow/test_${t}.py $<TARGET_FILE:mdem>)
+    set_tests_properties(workflow.${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
+                         ENVIRONMENT "OMP_WAIT_POLICY=passive")
+  endforeach()
+endif()
