@@ -36,8 +36,8 @@ struct Scene {
     double cohesion = 0.0;           // N
     double alpha = 5.0;              // -, rolling resistance coefficient
     double moment_cohesion = 0.0;    // N m
-    std::string rolling_lever = "mean_radius";  // "mean_radius" | "min_radius" | "effective_radius" |
-                                                //   "contact_width" | "contact_chord" | "fixed"
+    std::string rolling_lever = "contact_chord";  // B: "contact_chord" (docs/model.md) | "mean_radius" |
+                                                  //   "min_radius" | "effective_radius" | "contact_width" | "fixed"
     double rolling_length = 0.0;     // m, B when rolling_lever = "fixed"
     friend bool operator==(const Contact&, const Contact&) = default;
   } contact;

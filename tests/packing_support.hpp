@@ -28,6 +28,9 @@ inline ContactParams table1(double alpha) {
   c.eta_r = 1.0e-2;  // N m s/rad
   c.mu = 0.49;
   c.alpha = alpha;
+  // the tests' fixtures were calibrated with B = the mean radius (the rolling spring governs); the
+  // scene's default B, the overlap chord, is set where a test is about it
+  c.lever = RollingLever::mean_radius;
   return c;
 }
 

@@ -499,6 +499,7 @@ TEST(ContactLawKinematics, RigidRotationOfTouchingPairHasNoSlip) {
 TEST(ContactLawKinematics, RollingWithoutSlipOnFixedDisc) {
   ContactParams law = no_damping(ContactParams{});
   law.alpha = 5.0;  // rolling resistance on: pure rolling loads the rolling spring, not shear
+  law.lever = RollingLever::mean_radius;  // the cap below
   law.mu = 1.0e6;
   const double r_i = 6.0e-3, r_j = 4.0e-3, delta = 1.0e-5, m = 0.1, dt = 1.0e-5;
   const double l = r_i + r_j - delta, a_j = r_j - 0.5 * delta;

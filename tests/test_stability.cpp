@@ -293,9 +293,15 @@ TEST(StabilityTimeStep, DenseRandomPackingStableAtNineTenthsOfTheCriticalStep) {
   EXPECT_LT(dev[0], 1.0);
   EXPECT_GT(dev[0] / dev[1], 2.0);  // second order: 4 expected
   EXPECT_LT(dev[0] / dev[1], 8.0);
-  {
+  // the Table 1 law at 0.9 of the critical step, with the mean-radius lever (the rolling spring
+  // governs: the decay below was measured with it) and with the default, the overlap chord (the
+  // rolling slider engages more, so the rolling dashpot, off while slipping, dissipates less): the
+  // stability criterion for both, the mechanical energy never above its start
+  for (const RollingLever lever : {RollingLever::mean_radius, RollingLever::contact_chord}) {
     System s = packed;
-    set_law(s, table1(5.0), 0.36);
+    ContactParams law = table1(5.0);
+    law.lever = lever;
+    set_law(s, law, 0.36);
     for (int n = 0; n < 2000; ++n) s.step();
     s.params.local_damping = 0.0;
     kick(s, 1e-3, 0.3, 7);
@@ -310,9 +316,12 @@ TEST(StabilityTimeStep, DenseRandomPackingStableAtNineTenthsOfTheCriticalStep) {
       s.integrate();
     }
     const double k_end = s.kinetic_energy();
-    std::printf("Table 1 packing at 0.9 dt_crit (%.3g s): kinetic %.3g J -> %.3g J, max E - E0 "
-                "%.3g J\n", s.params.dt, k0, k_end, e_max - e0);
-    EXPECT_LT(k_end, 0.1 * k0);
+    std::printf("Table 1 packing (lever %d) at 0.9 dt_crit (%.3g s): kinetic %.3g J -> %.3g J, max E - E0 "
+                "%.3g J\n", static_cast<int>(lever), s.params.dt, k0, k_end, e_max - e0);
+    if (lever == RollingLever::mean_radius) {
+      EXPECT_LT(k_end, 0.1 * k0);
+    }
+    EXPECT_LT(k_end, k0);
     EXPECT_LE(e_max, e0 * (1.0 + 1e-12));
   }
 }
@@ -831,7 +840,11 @@ TEST(StabilityEquilibrium, DenseFrictionalColumnOnWallsBalancesToRoundOff) {
   ps.count = 240;
   ps.aspect = 4.0;
   System s = compacted_packing(ps);
-  set_law(s, table1(5.0), 0.36);
+  // the mean-radius lever, with which the round-off bounds above were measured (with the overlap
+  // chord the column creeps for longer: after 30000 cycles its wall forces sum to 5e-12 of the load)
+  ContactParams law = table1(5.0);
+  law.lever = RollingLever::mean_radius;
+  set_law(s, law, 0.36);
   int cycles = 0;
   for (; cycles < 30000; ++cycles) s.step();
   s.compute_forces();

@@ -41,7 +41,7 @@ struct ContactParams {
   double cohesion = 0.0;           // N, shear cohesion c
   double alpha = 0.0;              // -, rolling-resistance coefficient (0: free rolling)
   double moment_cohesion = 0.0;    // N m, rolling cohesive moment M_c
-  RollingLever lever = RollingLever::mean_radius;
+  RollingLever lever = RollingLever::contact_chord;  // the scene's default (docs/model.md)
   double rolling_length = 0.0;     // m, B of every contact when lever = fixed
 };
 
