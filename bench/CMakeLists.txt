@@ -1,7 +1,7 @@
 # Google Benchmark suite: one family per kernel, on the LAMMPS peer's 15840-disc packing.
 #   mdem_bench [--benchmark_filter=...] [--benchmark_repetitions=5 --benchmark_report_aggregates_only=true]
-# The packing is read from $MDEM_PACKING, else from ../shared/peers/lammps/packing.data beside the
-# source tree; without it every benchmark is skipped with an error message. bench_biaxial.cpp (with
+# The packing is read from $MDEM_PACKING, else from bench/data/packing.data (bench/data/README.md);
+# without it every benchmark is skipped with an error message. bench_biaxial.cpp (with
 # the app, MDEM_WITH_VTK) needs a cached reference assembly instead: see the top of that file.
 find_package(benchmark REQUIRED)
 

@@ -4,7 +4,7 @@
 A is the LAMMPS peer's timed run (bench/lammps/bench_2d.in, from shared/peers/lammps; its
 RESULTS.md says what it measured), B is mdem's BM_system_step with the held frame
 (bench/bench_cycle.cpp), both on the 15840-disc periodic packing
-($MDEM_PACKING, else /work/shared/peers/lammps/packing.data):
+($MDEM_PACKING, else bench/data/packing.data):
 
   A  mpirun --allow-run-as-root --bind-to core -np 2 lmp -in bench/lammps/bench_2d.in
          -var model b2 -var mode static -var nsteps 5000 -var nwarm 1000 -var data PACKING
@@ -58,7 +58,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 LAMMPS_INPUT = os.path.join(HERE, "lammps", "bench_2d.in")
-DEFAULT_PACKING = "/work/shared/peers/lammps/packing.data"
+DEFAULT_PACKING = os.path.join(HERE, "data", "packing.data")  # bench/data/README.md
 
 # LAMMPS model -> mdem rolling coefficient alpha of the matching BM_system_step
 MODEL_ALPHA = {"b2": 5, "b": 5, "a": 0, "c": 0}

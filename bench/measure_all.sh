@@ -3,7 +3,7 @@
 # machine has 2 cores). Writes bench/results/*-TAG.json and docs/figures/scaling.png.
 #   bench/measure_all.sh [TAG]       TAG default: perf-<short commit>-<date>
 # Needs: a Release build in build/ (scripts/setup.sh), the LAMMPS peer's packing
-# ($MDEM_PACKING or ../shared/peers/lammps/packing.data), Debian lammps (for the A/B step), a
+# (bench/data/packing.data, or $MDEM_PACKING), Debian lammps (for the A/B step), a
 # cached reference assembly for BM_biaxial_cycle (any earlier `build/app/mdem run`). About 20 min.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -42,8 +42,7 @@ SystemParams table1_system(double alpha, Kernel kernel) {
 
 std::string packing_path() {
   if (const char* env = std::getenv("MDEM_PACKING"); env && *env) return env;
-  // the main tree sits in <work>/main, shared/ beside it in <work>/shared
-  return std::string(MDEM_SOURCE_DIR) + "/../shared/peers/lammps/packing.data";
+  return std::string(MDEM_SOURCE_DIR) + "/bench/data/packing.data";  // bench/data/README.md
 }
 
 namespace {
@@ -59,7 +58,7 @@ bool read_lammps(const std::string& path, Packing& out, std::string& error) {
   std::ifstream in(path);
   if (!in) {
     error = "cannot open the packing file '" + path +
-            "' (set MDEM_PACKING to the LAMMPS packing.data of shared/peers/lammps)";
+            "' (bench/data/packing.data in the source tree, or MDEM_PACKING=path)";
     return false;
   }
   std::size_t natoms = 0;

@@ -1,5 +1,5 @@
 // The benchmark input: the 15840-disc dense packing that the LAMMPS peer timed
-// (shared/peers/lammps/packing.data), loaded into mdem, and the contact state built from it.
+// (bench/data/packing.data, from shared/peers/lammps), loaded into mdem, and the contact state built from it.
 //
 // The packing is periodic in LAMMPS. mdem has no periodic images, so the discs are taken as they
 // are: the discs along the four edges simply have fewer contacts (and, in a full cycle, the edge
@@ -26,7 +26,7 @@ ContactParams table1_law(double alpha);
 /// The same law for specimen and boundary pairs, dt 1e-5 s, skin 1e-3 m, the given kernel.
 SystemParams table1_system(double alpha, Kernel kernel);
 
-/// $MDEM_PACKING if set, else the LAMMPS peer's packing.data located from the source tree.
+/// $MDEM_PACKING if set, else bench/data/packing.data in the source tree.
 std::string packing_path();
 
 struct Packing {
