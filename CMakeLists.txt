@@ -37,6 +37,7 @@ if(MDEM_SANITIZE)
 endif()
 
 add_subdirectory(kernels)
+add_subdirectory(biaxial)
 if(MDEM_WITH_VTK)
   add_subdirectory(viz)
   add_subdirectory(app)

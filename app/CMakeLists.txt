@@ -9,7 +9,7 @@ target_link_libraries(mdem_scene PUBLIC mdem_flags tomlplusplus::tomlplusplus)
 # The run driver (biaxial test phases, run folder, state files) as a library the tests can link.
 add_library(mdem_app biaxial_run.cpp checkpoint.cpp output.cpp particle_file.cpp state_io.cpp binary_io.cpp analysis_run.cpp)
 target_include_directories(mdem_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mdem_app PUBLIC mdem_kernels mdem_analysis mdem_scene)
+target_link_libraries(mdem_app PUBLIC mdem_biaxial mdem_analysis mdem_scene)
 if(TARGET mdem_viz)
   target_link_libraries(mdem_app PUBLIC mdem_viz)
 endif()

@@ -9,7 +9,7 @@
 #include <functional>
 #include <string>
 
-#include "mdem/analysis.hpp"
+#include "mdem/biaxial/analysis.hpp"
 #include "scene.hpp"
 
 namespace mdem {

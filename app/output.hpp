@@ -11,7 +11,7 @@
 
 #include <toml++/toml.h>
 
-#include "mdem/biaxial.hpp"
+#include "mdem/biaxial/measures.hpp"
 #include "mdem/system.hpp"
 
 namespace mdem {

@@ -15,7 +15,7 @@ add_executable(mdem_bench
   bench_scaling.cpp
   bench_integrate.cpp
 )
-target_link_libraries(mdem_bench PRIVATE mdem_kernels benchmark::benchmark)
+target_link_libraries(mdem_bench PRIVATE mdem_biaxial benchmark::benchmark)
 # The biaxial test itself (the app's reference assembly and compression set-up): with the app only.
 if(TARGET mdem_app)
   target_sources(mdem_bench PRIVATE bench_biaxial.cpp)

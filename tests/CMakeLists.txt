@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # One executable per concept (tests/test_<concept>.cpp); ctest runs every test case.
 # test_scene*.cpp link the scene library, test_viz*.cpp the VTK writers, test_app*.cpp the app,
-# test_analysis*.cpp the analysis library, the rest the kernels.
+# test_analysis*.cpp the analysis library, the rest the biaxial module and the kernels.
 function(mdem_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
@@ -33,7 +33,7 @@ foreach(src ${MDEM_TESTS})
   elseif(name MATCHES "^test_analysis")
     mdem_test(${name} mdem_analysis)
   else()
-    mdem_test(${name} mdem_kernels)
+    mdem_test(${name} mdem_biaxial)
   endif()
 endforeach()
 

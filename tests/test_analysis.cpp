@@ -8,8 +8,7 @@
 #include <numbers>
 #include <random>
 
-#include "mdem/analysis.hpp"
-#include "mdem/biaxial.hpp"
+#include "mdem/biaxial/analysis.hpp"
 #include "mdem/stress.hpp"
 #include "packing_support.hpp"
 

@@ -18,7 +18,7 @@
 #include "app_support.hpp"
 #include "biaxial_run.hpp"
 #include "checkpoint.hpp"
-#include "mdem/biaxial.hpp"
+#include "mdem/biaxial/specimen.hpp"
 #include "mdem/threading.hpp"
 #include "scene.hpp"
 #include "particle_file.hpp"

@@ -13,7 +13,8 @@
 #include "app_support.hpp"
 #include "biaxial_run.hpp"
 #include "checkpoint.hpp"
-#include "mdem/biaxial.hpp"
+#include "mdem/biaxial/platens.hpp"
+#include "mdem/biaxial/specimen.hpp"
 #include "scene.hpp"
 #include "state_io.hpp"
 

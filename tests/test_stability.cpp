@@ -21,7 +21,11 @@
 #include <utility>
 #include <vector>
 
-#include "mdem/biaxial.hpp"
+#include "mdem/biaxial/measures.hpp"
+#include "mdem/biaxial/membranes.hpp"
+#include "mdem/biaxial/platens.hpp"
+#include "mdem/biaxial/servo.hpp"
+#include "mdem/biaxial/specimen.hpp"
 #include "mdem/contact_law.hpp"
 #include "mdem/health.hpp"
 #include "mdem/integrate.hpp"

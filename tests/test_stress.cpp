@@ -13,7 +13,7 @@
 #include <random>
 #include <vector>
 
-#include "mdem/biaxial.hpp"
+#include "mdem/biaxial/measures.hpp"
 #include "mdem/stress.hpp"
 #include "mdem/system.hpp"
 #include "packing_support.hpp"

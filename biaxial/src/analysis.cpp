@@ -1,4 +1,4 @@
-#include "mdem/analysis.hpp"
+#include "mdem/biaxial/analysis.hpp"
 
 #include <Eigen/LU>  // fixed-size 2x2 inverse
 #include <algorithm>
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <voro++/voro++.hh>
 
-#include "mdem/biaxial.hpp"
+#include "mdem/biaxial/platens.hpp"
 #include "mdem/stress.hpp"
 
 namespace mdem::analysis {

@@ -1,0 +1,28 @@
+// The flexible lateral membranes of the biaxial test: two chains of discs (membrane 0 on the left,
+// 1 on the right) whose centres sit one chain radius outside the specimen, end discs on the platen
+// lines, loaded by the confining pressure (MembraneChain, mdem/boundaries.hpp).
+#pragma once
+
+#include "mdem/system.hpp"
+
+namespace mdem {
+
+struct MembraneSpec {
+  double radius = 0.008;        // m
+  double density = 2600.0;      // kg/m^3
+  double k_link = 1.0e7;        // N/m
+  double damping_ratio = 0.05;  // -
+  double pressure = 1.32e5;     // Pa
+  double local_damping = 0.7;   // -, of the chain discs
+};
+
+/// Replaces the side walls by two membranes of touching discs along the current side-wall lines,
+/// from the bottom platen to the top platen. The link rest lengths are the initial spacing.
+void attach_membranes(System& sys, const MembraneSpec& m);
+
+/// Sets each membrane's surface_offset to the lateral lever arm of its contacts with the inner
+/// discs (weighted by their lateral force): chain discs sit in the grooves between inner discs, so
+/// the specimen surface they load lies less than one chain radius inside their centre line.
+void calibrate_membrane_offsets(System& sys);
+
+}  // namespace mdem

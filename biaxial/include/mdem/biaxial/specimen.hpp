@@ -1,0 +1,51 @@
+// The specimen of the biaxial test (spec section 4): discs of the given radii placed at random,
+// without overlap, in the loading frame, by a seeded generator that gives the same specimen bit for
+// bit on every platform.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace mdem {
+
+/// Deterministic pseudo-random numbers (splitmix64): the same sequence on every platform and
+/// standard library, so that a seed gives the same specimen bit for bit.
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed) : s_(seed) {}
+  std::uint64_t next() {
+    std::uint64_t z = (s_ += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
+  std::uint64_t below(std::uint64_t n) { return next() % n; }
+
+ private:
+  std::uint64_t s_;
+};
+
+struct SpecimenSpec {
+  std::size_t count = 15840;                      // -, inner discs
+  std::vector<double> radii = {0.004, 0.005, 0.006};  // m
+  std::vector<double> fractions = {1, 1, 1};      // -, relative numbers of each radius
+  double density = 2600.0;                        // kg/m^3
+  std::uint64_t seed = 1;
+  double width = 0.85, height = 1.85;             // m, the frame
+  double initial_scale = 0.7;                     // -, radii at placement / nominal radii
+};
+
+struct DiscSet {
+  std::vector<double> x, y, r;  // m: centres and nominal radii, in id order
+};
+
+/// Numbers of discs of each radius: the fractions rounded by largest remainder, summing to count.
+std::vector<std::size_t> radius_counts(const SpecimenSpec& s);
+
+/// Places the discs at random, without overlap at initial_scale x their radii, inside the frame
+/// [0, width] x [0, height] (random sequential addition; sizes in random order). Throws if the
+/// frame is too crowded to place them.
+DiscSet random_discs(const SpecimenSpec& s);
+
+}  // namespace mdem
