@@ -21,6 +21,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 find_package(OpenMP REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(hwy 1.0 REQUIRED)  # Google Highway (libhwy-dev): the contact law's SIMD vectors
+find_package(tomlplusplus REQUIRED)  # the scene files
 
 # Flags for the project's own targets.
 add_library(mdem_flags INTERFACE)
@@ -38,6 +39,7 @@ endif()
 
 add_subdirectory(kernels)
 add_subdirectory(biaxial)
+add_subdirectory(scene)
 if(MDEM_WITH_VTK)
   add_subdirectory(viz)
   add_subdirectory(app)

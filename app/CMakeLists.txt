@@ -1,15 +1,9 @@
-find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
-
-# The scene file: parsing (toml++), validation and the effective-scene dump.
-add_library(mdem_scene scene.cpp)
-target_include_directories(mdem_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mdem_scene PUBLIC mdem_flags tomlplusplus::tomlplusplus)
 
 # The run driver (biaxial test phases, run folder, state files) as a library the tests can link.
 add_library(mdem_app biaxial_run.cpp checkpoint.cpp output.cpp particle_file.cpp state_io.cpp binary_io.cpp analysis_run.cpp)
 target_include_directories(mdem_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mdem_app PUBLIC mdem_biaxial mdem_analysis mdem_scene)
+target_link_libraries(mdem_app PUBLIC mdem_biaxial mdem_analysis mdem_scene tomlplusplus::tomlplusplus)
 if(TARGET mdem_viz)
   target_link_libraries(mdem_app PUBLIC mdem_viz)
 endif()

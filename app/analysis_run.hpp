@@ -10,7 +10,7 @@
 #include <string>
 
 #include "mdem/biaxial/analysis.hpp"
-#include "scene.hpp"
+#include "mdem/scene.hpp"
 
 namespace mdem {
 

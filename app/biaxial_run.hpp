@@ -12,7 +12,7 @@
 #include <string>
 
 #include "mdem/system.hpp"
-#include "scene.hpp"
+#include "mdem/scene.hpp"
 
 namespace mdem {
 

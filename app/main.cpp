@@ -7,7 +7,7 @@
 #include "analysis_run.hpp"
 #include "biaxial_run.hpp"
 #include "checkpoint.hpp"
-#include "scene.hpp"
+#include "mdem/scene.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"mdem: 2D discrete elements with rolling resistance (Iwashita & Oda's MDEM)"};

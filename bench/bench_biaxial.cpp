@@ -41,7 +41,7 @@
 #include "bench_common.hpp"
 #include "biaxial_run.hpp"
 #include "mdem/system.hpp"
-#include "scene.hpp"
+#include "mdem/scene.hpp"
 #include "state_io.hpp"
 
 namespace mdem::bench {

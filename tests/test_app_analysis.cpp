@@ -13,7 +13,7 @@
 #include "biaxial_run.hpp"
 #include "mdem/viz/csv.hpp"
 #include "mdem/viz/vtu.hpp"
-#include "scene.hpp"
+#include "mdem/scene.hpp"
 
 namespace fs = std::filesystem;
 using namespace mdem;

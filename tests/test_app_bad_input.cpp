@@ -11,7 +11,7 @@
 #include "biaxial_run.hpp"
 #include "checkpoint.hpp"
 #include "output.hpp"
-#include "scene.hpp"
+#include "mdem/scene.hpp"
 #include "mdem/viz/atomic_file.hpp"
 #include "mdem/viz/csv.hpp"
 #include "mdem/viz/pvd.hpp"

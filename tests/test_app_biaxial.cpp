@@ -20,7 +20,7 @@
 #include "checkpoint.hpp"
 #include "mdem/biaxial/specimen.hpp"
 #include "mdem/threading.hpp"
-#include "scene.hpp"
+#include "mdem/scene.hpp"
 #include "particle_file.hpp"
 #include "output.hpp"
 #include "state_io.hpp"

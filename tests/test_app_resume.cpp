@@ -15,7 +15,7 @@
 #include "checkpoint.hpp"
 #include "mdem/biaxial/platens.hpp"
 #include "mdem/biaxial/specimen.hpp"
-#include "scene.hpp"
+#include "mdem/scene.hpp"
 #include "state_io.hpp"
 
 using namespace mdem;

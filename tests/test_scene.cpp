@@ -16,7 +16,7 @@
 #include <sstream>
 #include <typeinfo>
 
-#include "scene.hpp"
+#include "mdem/scene.hpp"
 
 namespace mdem {
 namespace {
@@ -526,7 +526,7 @@ TEST(Scene, SceneKeysAreUniqueAndDotted) {
 // scene.cpp would be silently unreadable and missing from to_toml): the header's declarations
 // "  <type> <name> = ...;" up to each "} <table>;" give the expected keys.
 TEST(Scene, EveryFieldOfSceneHppHasAKey) {
-  const std::string header = read(source_dir() / "app" / "scene.hpp");
+  const std::string header = read(source_dir() / "scene" / "include" / "mdem" / "scene.hpp");
   const std::regex field(
       R"(^\s+(?:double|bool|std::int64_t|std::string|std::vector<double>)\s+(\w+)\b)");
   const std::regex table(R"(^\s+\}\s*(\w+);)");

@@ -1,7 +1,7 @@
 // The scene file: TOML (toml++) onto the defaults of Scene, --set overrides, range checks and
 // the effective-scene dump. One table of fields (kFields) drives parsing, the key list, the
-// suggestions and to_toml, so a new parameter is one line here plus its member in scene.hpp.
-#include "scene.hpp"
+// suggestions and to_toml, so a new parameter is one line here plus its member in mdem/scene.hpp.
+#include "mdem/scene.hpp"
 
 #include <toml++/toml.h>
 
