@@ -22,6 +22,7 @@
 #include "mdem/biaxial/compression.hpp"
 #include "mdem/biaxial/measures.hpp"
 #include "mdem/biaxial/membranes.hpp"
+#include "mdem/biaxial/pair_classes.hpp"
 #include "mdem/biaxial/platens.hpp"
 #include "mdem/biaxial/servo.hpp"
 #include "mdem/biaxial/specimen.hpp"
@@ -114,6 +115,7 @@ System scene_system(const Scene& sc) {
   s.params.skin = sc.neighbour.skin;
   s.params.reorder = sc.neighbour.reorder;
   s.params.kernel = sc.run.kernel == "reference" ? Kernel::reference : Kernel::fast;
+  s.params.pairs = biaxial_pair_classes();
   return s;
 }
 

@@ -7,6 +7,7 @@ add_library(mdem_biaxial
   src/measures.cpp
   src/servo.cpp
   src/compression.cpp
+  src/pair_classes.cpp
 )
 target_include_directories(mdem_biaxial PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mdem_biaxial PUBLIC mdem_kernels)

@@ -13,6 +13,7 @@
 #include <tuple>
 #include <vector>
 
+#include "mdem/biaxial/pair_classes.hpp"
 #include "mdem/health.hpp"
 #include "mdem/system.hpp"
 
@@ -105,6 +106,7 @@ inline System make_box(const BoxSpec& b) {
   s.params.specimen = table1(b.alpha);
   s.params.boundary = table1(0.0);
   s.params.boundary.mu = 0.0;
+  s.params.pairs = biaxial_pair_classes();  // the chain row: boundary pairs, links excluded
   s.params.dt = 1.0e-5;
   s.params.skin = 1.0e-3;
   return s;

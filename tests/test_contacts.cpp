@@ -370,53 +370,52 @@ TEST(ContactsKernels, EverySimdTargetGivesTheSameBits) {
 
 // ---------------------------------------------------------------------------------------------
 
-TEST(ContactsClassify, MembraneLinkNeighboursExcludedMembraneInnerIsBoundary) {
+TEST(ContactsClassify, EveryPairTakesTheClassOfItsGroupsAndLinksAreDroppedOnlyWhenAsked) {
+  // two discs of each group, each pair of groups its own class; chain positions 0 and 1 in each
+  // chain group (the two discs are linked neighbours)
   Particles p;
-  const std::uint32_t in0 = p.add(0.0, 0.0, 5e-3, 2600.0);
-  const std::uint32_t in1 = p.add(0.01, 0.0, 5e-3, 2600.0);
-  std::uint32_t left[4], right[3];
-  for (int k = 0; k < 4; ++k) left[k] = p.add(-0.02, 0.016 * k, 8e-3, 2600.0, Group::membrane_left, k);
-  for (int k = 0; k < 3; ++k) right[k] = p.add(0.05, 0.016 * k, 8e-3, 2600.0, Group::membrane_right, k);
-  auto cls = [&](std::uint32_t a, std::uint32_t b) {
-    const PairClass c = classify_pair(p, p.index_of[a], p.index_of[b]);
-    EXPECT_EQ(c, classify_pair(p, p.index_of[b], p.index_of[a])) << "symmetric";
-    return c;
-  };
-  EXPECT_EQ(cls(in0, in1), PairClass::specimen);
-  EXPECT_EQ(cls(in0, left[0]), PairClass::boundary);
-  EXPECT_EQ(cls(left[2], in1), PairClass::boundary);
-  EXPECT_EQ(cls(in1, right[1]), PairClass::boundary);
-  EXPECT_EQ(cls(left[0], left[1]), PairClass::excluded);  // linked neighbours
-  EXPECT_EQ(cls(left[2], left[1]), PairClass::excluded);
-  EXPECT_EQ(cls(right[1], right[2]), PairClass::excluded);
-  EXPECT_EQ(cls(left[0], left[2]), PairClass::boundary);  // same chain, not neighbours
-  EXPECT_EQ(cls(left[0], left[3]), PairClass::boundary);
-  EXPECT_EQ(cls(left[1], right[0]), PairClass::boundary);  // positions 1 and 0 of two chains
-  EXPECT_EQ(cls(left[0], right[0]), PairClass::boundary);
-  // the same after a reorder of the arrays: the classes follow the discs
-  std::vector<std::uint32_t> order(p.size());
-  std::iota(order.rbegin(), order.rend(), 0u);
-  p.permute(order);
-  EXPECT_EQ(cls(left[0], left[1]), PairClass::excluded);
-  EXPECT_EQ(cls(in0, left[0]), PairClass::boundary);
-  EXPECT_EQ(cls(in0, in1), PairClass::specimen);
-
-  // the list: excluded pairs are dropped, specimen pairs first, then boundary pairs
+  std::uint32_t d[3][2];
+  for (int g = 0; g < 3; ++g)
+    for (int k = 0; k < 2; ++k)
+      d[g][k] = p.add(0.02 * k, 0.02 * g, 5e-3, 2600.0, static_cast<Group>(g), g == 0 ? -1 : k);
   std::vector<PairIndex> pairs;
   for (std::uint32_t a = 0; a < p.size(); ++a)
-    for (std::uint32_t b = 0; b < p.size(); ++b)
-      if (p.id[a] < p.id[b]) pairs.push_back({a, b});
+    for (std::uint32_t b = a + 1; b < p.size(); ++b) pairs.push_back({a, b});
+
+  // the default: every pair a specimen pair, none dropped
+  ContactList all;
+  all.rebuild(p, pairs);
+  EXPECT_EQ(all.size(), pairs.size());
+  EXPECT_EQ(all.n_specimen, pairs.size());
+
+  // a table: inner-inner and left-left specimen, inner-right excluded, the rest boundary
+  PairClasses t;
+  t.by_groups.fill(PairClass::boundary);
+  auto set = [&](int a, int b, PairClass c) { t.by_groups[a * 3 + b] = t.by_groups[b * 3 + a] = c; };
+  set(0, 0, PairClass::specimen);
+  set(1, 1, PairClass::specimen);
+  set(0, 2, PairClass::excluded);
+  for (int g = 0; g < 3; ++g)
+    for (int h = 0; h < 3; ++h) {
+      const PairClass want = t.by_groups[g * 3 + h];
+      EXPECT_EQ(t.of(p, d[g][0], d[h][1]), want) << g << " " << h;
+      EXPECT_EQ(t.of(p, d[h][1], d[g][0]), want) << "symmetric";
+    }
+  EXPECT_EQ(t.of(p, d[1][0], d[1][1]), PairClass::specimen);  // linked, but links are kept
+  t.links_excluded = true;
+  EXPECT_EQ(t.of(p, d[1][0], d[1][1]), PairClass::excluded);
+  EXPECT_EQ(t.of(p, d[2][0], d[2][1]), PairClass::excluded);
+  EXPECT_EQ(t.of(p, d[0][0], d[0][1]), PairClass::specimen);  // inner discs are in no chain
+
+  // the list: excluded pairs dropped, specimen pairs first, then boundary pairs
   ContactList cl;
-  cl.rebuild(p, pairs);
-  const std::size_t n_excluded = 3 + 2;  // links of the two chains
-  EXPECT_EQ(cl.size(), pairs.size() - n_excluded);
+  cl.rebuild(p, pairs, t);
+  // 15 pairs: 4 inner-right and the two links excluded; inner-inner specimen, left-left linked
+  EXPECT_EQ(cl.size(), 15u - 4u - 2u);
   EXPECT_EQ(cl.n_specimen, 1u);
-  EXPECT_EQ(cl.key[0], contact_key(in0, in1));
   for (std::size_t c = 0; c < cl.size(); ++c) {
-    EXPECT_LT(p.id[cl.i[c]], p.id[cl.j[c]]);
-    EXPECT_EQ(cl.key[c], contact_key(p.id[cl.i[c]], p.id[cl.j[c]]));
-    EXPECT_NE(classify_pair(p, cl.i[c], cl.j[c]), PairClass::excluded);
-    EXPECT_EQ(classify_pair(p, cl.i[c], cl.j[c]) == PairClass::specimen, c < cl.n_specimen);
+    EXPECT_NE(t.of(p, cl.i[c], cl.j[c]), PairClass::excluded);
+    EXPECT_EQ(t.of(p, cl.i[c], cl.j[c]) == PairClass::specimen, c < cl.n_specimen);
   }
 }
 

@@ -23,6 +23,7 @@
 
 #include "mdem/biaxial/measures.hpp"
 #include "mdem/biaxial/membranes.hpp"
+#include "mdem/biaxial/pair_classes.hpp"
 #include "mdem/biaxial/platens.hpp"
 #include "mdem/biaxial/servo.hpp"
 #include "mdem/biaxial/specimen.hpp"
@@ -116,6 +117,7 @@ System compacted_packing(const PackSpec& ps, const std::function<void(const Syst
   prep.mu = 0.0;
   s.params.specimen = prep;
   s.params.boundary = prep;
+  s.params.pairs = biaxial_pair_classes();
   s.params.dt = ps.dt;
   s.params.local_damping = 0.7;
   s.walls = frame_walls(sp.width, sp.height, prep, prep);
@@ -893,6 +895,7 @@ TEST(StabilityMembrane, InflatedRingStretchesToTheAnalyticEquilibrium) {
   ring.pressure = p;
   ring.reset_rest_lengths(s.particles);
   s.membranes.push_back(ring);
+  s.params.pairs = biaxial_pair_classes();
   s.params.specimen = table1(0.0);
   s.params.boundary = table1(0.0);
   s.params.boundary.mu = 0.0;

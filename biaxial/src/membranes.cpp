@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "mdem/biaxial/pair_classes.hpp"
 #include "mdem/biaxial/platens.hpp"
 
 namespace mdem {
@@ -34,6 +35,7 @@ void attach_membranes(System& sys, const MembraneSpec& m) {
     sys.membranes.push_back(std::move(c));
   }
   sys.walls.resize(2);
+  sys.params.pairs = biaxial_pair_classes();
   sys.invalidate();
 }
 

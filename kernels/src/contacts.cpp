@@ -107,17 +107,6 @@ namespace mdem {
 HWY_EXPORT(FastPass);
 HWY_EXPORT(ReferencePass);
 
-PairClass classify_pair(const Particles& p, std::uint32_t i, std::uint32_t j) {
-  const auto gi = p.group[i], gj = p.group[j];
-  const auto inner = static_cast<std::uint8_t>(Group::inner);
-  if (gi == inner && gj == inner) return PairClass::specimen;
-  if (gi == gj && gi != inner) {
-    const int d = p.chain[i] - p.chain[j];
-    if (d == 1 || d == -1) return PairClass::excluded;
-  }
-  return PairClass::boundary;
-}
-
 namespace {
 // The contacts in increasing key order without a comparison sort: a counting sort by the lower id,
 // then an insertion sort by the higher id inside each lower id's bucket (a few contacts each).
@@ -153,7 +142,7 @@ bool is_key_order(const aligned_vector<std::uint64_t>& key, const std::vector<st
 }
 }  // namespace
 
-void ContactList::rebuild(const Particles& p, const std::vector<PairIndex>& pairs) {
+void ContactList::rebuild(const Particles& p, const std::vector<PairIndex>& pairs, const PairClasses& classes) {
   // the old pairs in key order (key_order is kept by rebuild_gather; the keys have not changed
   // since, only the history has)
   const aligned_vector<std::uint64_t> old_key = std::move(key);
@@ -165,7 +154,7 @@ void ContactList::rebuild(const Particles& p, const std::vector<PairIndex>& pair
   std::size_t n_spec = 0, n = 0;
   std::vector<PairClass> cls(pairs.size());
   for (std::size_t q = 0; q < pairs.size(); ++q) {
-    cls[q] = classify_pair(p, pairs[q].i, pairs[q].j);
+    cls[q] = classes.of(p, pairs[q].i, pairs[q].j);
     n_spec += cls[q] == PairClass::specimen ? 1 : 0;
     n += cls[q] != PairClass::excluded ? 1 : 0;
   }

@@ -57,7 +57,7 @@ void System::rebuild() {
     cells_.build(p, cell);
   }
   const auto pairs = candidate_pairs(p, cells_, params.skin);
-  contacts.rebuild(p, pairs);
+  contacts.rebuild(p, pairs, params.pairs);
   wall_contacts.rebuild(p, walls, params.skin);
   x_build_.assign(p.x.begin(), p.x.end());
   y_build_.assign(p.y.begin(), p.y.end());

@@ -6,6 +6,7 @@
 // its contacts in the order of its partners' ids (an open candidate adds an exact zero).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -16,11 +17,27 @@
 
 namespace mdem {
 
-/// Which law a pair obeys. Specimen pairs (two inner discs) use the scene's contact parameters;
-/// boundary pairs (a membrane disc involved) are frictionless with no rolling resistance; the two
-/// neighbours of a membrane link interact through the link only.
+/// Which law a pair obeys: the specimen law (SystemParams::specimen), the boundary law
+/// (SystemParams::boundary), or none (the pair is dropped from the list).
 enum class PairClass : std::uint8_t { specimen, boundary, excluded };
-PairClass classify_pair(const Particles& p, std::uint32_t i, std::uint32_t j);
+
+/// The class of every pair, chosen by the caller (the biaxial test's: mdem/biaxial/pair_classes.hpp):
+/// by the groups of its two discs, except that with links_excluded two discs of one chain that are
+/// next to each other in it (chain positions differing by one: a link joins them) are excluded.
+/// The default: every pair a specimen pair.
+struct PairClasses {
+  static constexpr std::size_t groups = 3;                  // the values of Group
+  std::array<PairClass, groups * groups> by_groups{};       // [g_i * groups + g_j], symmetric
+  bool links_excluded = false;
+
+  [[nodiscard]] PairClass of(const Particles& p, std::uint32_t i, std::uint32_t j) const {
+    if (links_excluded && p.group[i] == p.group[j] && p.chain[i] >= 0 && p.chain[j] >= 0) {
+      const int d = p.chain[i] - p.chain[j];
+      if (d == 1 || d == -1) return PairClass::excluded;
+    }
+    return by_groups[std::size_t{p.group[i]} * groups + p.group[j]];
+  }
+};
 
 /// The contact key: (min_id << 32) | max_id.
 constexpr std::uint64_t contact_key(std::uint32_t id_a, std::uint32_t id_b) {
@@ -57,8 +74,9 @@ struct ContactList {
   [[nodiscard]] std::size_t size() const { return i.size(); }
 
   /// Replaces the pairs with `pairs` (from candidate_pairs), carrying over the history of every
-  /// pair already present, and rebuilds the gather. Pairs of class `excluded` are dropped.
-  void rebuild(const Particles& p, const std::vector<PairIndex>& pairs);
+  /// pair already present, and rebuilds the gather. Each pair takes its class from `classes`;
+  /// pairs of class `excluded` are dropped.
+  void rebuild(const Particles& p, const std::vector<PairIndex>& pairs, const PairClasses& classes = {});
   /// Resets the results of the last force pass and rebuilds the gather from the pairs as they
   /// are (i, j, key, n_specimen and the history set directly, e.g. restored from a checkpoint).
   void rebuild_gather(const Particles& p);

@@ -16,8 +16,9 @@
 namespace mdem {
 
 struct SystemParams {
-  ContactParams specimen;        // law between two inner discs
-  ContactParams boundary;        // law between a membrane disc and any other disc
+  ContactParams specimen;        // law of the specimen pairs (e.g. two inner discs)
+  ContactParams boundary;        // law of the boundary pairs (e.g. a membrane disc and any other)
+  PairClasses pairs;             // which law each pair obeys (default: every pair the specimen's)
   double dt = 1.0e-5;            // s
   double skin = 1.0e-3;          // m, candidate-pair skin
   double local_damping = 0.0;    // -, Cundall local damping (preparation only; 0 = off)

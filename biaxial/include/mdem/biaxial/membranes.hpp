@@ -17,7 +17,8 @@ struct MembraneSpec {
 };
 
 /// Replaces the side walls by two membranes of touching discs along the current side-wall lines,
-/// from the bottom platen to the top platen. The link rest lengths are the initial spacing.
+/// from the bottom platen to the top platen. The link rest lengths are the initial spacing. The
+/// system's pairs take the biaxial classes (pair_classes.hpp).
 void attach_membranes(System& sys, const MembraneSpec& m);
 
 /// Sets each membrane's surface_offset to the lateral lever arm of its contacts with the inner
