@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "binary_io.hpp"
+#include "mdem/format.hpp"
 #include "mdem/viz/atomic_file.hpp"
 #include "mdem/viz/csv.hpp"
 #include "mdem/viz/particles_vtu.hpp"
@@ -26,12 +27,6 @@ constexpr std::uint32_t frame_version = 1;
 constexpr double deg = 180.0 / std::numbers::pi;
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
-std::string fmt(const char* f, double a) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, a);
-  return b;
-}
-
 /// The stage frame before snapshot k (k itself for the first stage and anything before it).
 std::size_t previous_stage(const std::vector<Frame>& frames, std::size_t k) {
   std::size_t prev = k;
@@ -44,11 +39,7 @@ constexpr const char* fields_marker = "\n## analysis fields";
 
 }  // namespace
 
-std::string frame_file_name(int snapshot) {
-  char name[64];
-  std::snprintf(name, sizeof name, "stages/frame_%04d.bin", snapshot);
-  return name;
-}
+std::string frame_file_name(int snapshot) { return format("stages/frame_%04d.bin", snapshot); }
 
 void save_frame(const fs::path& file, const Frame& f) {
   binary::Writer w;
@@ -114,7 +105,7 @@ AnalysisResult analyse_run(const fs::path& dir, const Scene::Analysis& opt,
   for (const Frame& f : frames) areas.push_back(analysis::cell_areas(f));
   res.d50 = analysis::mean_diameter(first);
   res.neighbour_radius = analysis::neighbour_radius(first, areas[stage_frames.front()], opt.neighbours);
-  log(fmt("analysis: d50 = %.5f m", res.d50) + fmt(", local-strain circle radius %.5f m", res.neighbour_radius) +
+  log(format("analysis: d50 = %.5f m", res.d50) + format(", local-strain circle radius %.5f m", res.neighbour_radius) +
       " (" + std::to_string(frames.size()) + " snapshots, " + std::to_string(stage_frames.size()) + " stages)");
 
   // the main shear band: the cumulative shear strain from the first to the final stage
@@ -126,10 +117,10 @@ AnalysisResult analyse_run(const fs::path& dir, const Scene::Analysis& opt,
   const analysis::BandLine& L = res.band;
   res.band_width = opt.band_width > 0 ? opt.band_width * res.d50
                                       : (L.thickness > 0 ? 0.5 * L.thickness : 4.0 * res.d50);
-  log(fmt("analysis: main shear band at %.1f deg from the horizontal", L.angle) +
-      fmt(" (inclination %.1f deg)", L.inclination) + fmt(", thickness %.1f d50", L.thickness / res.d50) +
-      fmt(", contrast %.2f", L.contrast) + fmt("; observation bands %.1f d50 wide", res.band_width / res.d50) +
-      (opt.band_length > 0 ? fmt(", %.1f d50 long", opt.band_length) : std::string(", through the specimen")));
+  log(format("analysis: main shear band at %.1f deg from the horizontal", L.angle) +
+      format(" (inclination %.1f deg)", L.inclination) + format(", thickness %.1f d50", L.thickness / res.d50) +
+      format(", contrast %.2f", L.contrast) + format("; observation bands %.1f d50 wide", res.band_width / res.d50) +
+      (opt.band_length > 0 ? format(", %.1f d50 long", opt.band_length) : std::string(", through the specimen")));
   res.band_length = opt.band_length * res.d50;
 
   // band membership and distance, fixed at the final stage
@@ -265,8 +256,7 @@ AnalysisResult analyse_run(const fs::path& dir, const Scene::Analysis& opt,
       fd.add_scalar("previous_stage_eps11", prev.eps11, "eps11 of the stage the increments start from [-]");
       fd.add_scalar("strain_radius", res.neighbour_radius, "radius of the local-strain circle [m]");
       fd.add_scalar("d50", res.d50, "mean diameter of the inner discs [m]");
-      char name[64];
-      std::snprintf(name, sizeof name, "particles_%04zu.vtu", k);
+      const std::string name = format("particles_%04zu.vtu", k);
       const Particles parts = analysis::frame_particles(f);
       viz::write_particles_vtu(dir / name, parts, fd, extra);
 

@@ -26,6 +26,7 @@
 #include "mdem/biaxial/platens.hpp"
 #include "mdem/biaxial/servo.hpp"
 #include "mdem/biaxial/specimen.hpp"
+#include "mdem/format.hpp"
 #include "mdem/integrate.hpp"
 #include "output.hpp"
 #include "particle_file.hpp"
@@ -163,11 +164,9 @@ class Progress {
     const auto now = Clock::now();
     if (now - last_ < std::chrono::milliseconds(tty_ ? 250 : 5000) && fraction < 1.0) return;
     last_ = now;
-    char eta[32] = "";
-    if (cps > 0 && fraction > 0 && fraction < 1)
-      std::snprintf(eta, sizeof eta, " ETA %.0f s", remaining_ / cps);
+    const std::string eta = cps > 0 && fraction > 0 && fraction < 1 ? format(" ETA %.0f s", remaining_ / cps) : "";
     std::fprintf(stderr, "%s%-12s %5.1f%%  %s  %.0f cycles/s%s%s", tty_ ? "\r" : "", phase.c_str(),
-                 100.0 * fraction, detail.c_str(), cps, eta, tty_ ? "   " : "\n");
+                 100.0 * fraction, detail.c_str(), cps, eta.c_str(), tty_ ? "   " : "\n");
     std::fflush(stderr);
   }
   void remaining(double cycles) { remaining_ = cycles; }
@@ -189,17 +188,11 @@ struct Log {
   }
 };
 
-std::string fmt(const char* f, auto... v) {
-  char buf[512];
-  std::snprintf(buf, sizeof buf, f, v...);
-  return buf;
-}
-
 /// A signal while preparing: nothing to checkpoint yet (the reference assembly is cached once
 /// it is ready), so stop at once.
 void stop_if_interrupted(const std::string& phase) {
   if (const int sig = interrupt_signal())
-    throw Interrupted(sig, fmt("interrupted by %s while preparing the reference assembly (%s): no "
+    throw Interrupted(sig, format("interrupted by %s while preparing the reference assembly (%s): no "
                                "checkpoint yet; run it again (with --force)",
                                sig == SIGINT ? "SIGINT" : "SIGTERM", phase.c_str()));
 }
@@ -261,21 +254,21 @@ bool settle(System& sys, const Scene& sc, bool membranes,
       const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
       progress.remaining(static_cast<double>(max_cycles - c));
       progress.show(phase, static_cast<double>(c) / static_cast<double>(max_cycles),
-                    fmt("s11/p0 %.4f s22/p0 %.4f platen/p0 %.4f unbal %.1e", m.sigma(1, 1) / p0,
+                    format("s11/p0 %.4f s22/p0 %.4f platen/p0 %.4f unbal %.1e", m.sigma(1, 1) / p0,
                         m.sigma(0, 0) / p0, m.platen_stress / p0, m.unbalanced_ratio),
                     static_cast<double>(c) / std::max(secs, 1e-9));
       if (!std::isfinite(m.sigma.sum()))
-        throw std::runtime_error(fmt("%s: a stress is not finite at cycle %llu", phase.c_str(),
+        throw std::runtime_error(format("%s: a stress is not finite at cycle %llu", phase.c_str(),
                                      static_cast<unsigned long long>(sys.cycle)));
       if (const std::int64_t esc = find_escaped(sys); esc >= 0) {
         const std::uint32_t k = sys.particles.index_of[static_cast<std::size_t>(esc)];
-        throw std::runtime_error(fmt("%s: disc %lld escaped the specimen at cycle %llu (at x = %.5f m, y = %.5f m)",
+        throw std::runtime_error(format("%s: disc %lld escaped the specimen at cycle %llu (at x = %.5f m, y = %.5f m)",
                                      phase.c_str(), static_cast<long long>(esc),
                                      static_cast<unsigned long long>(sys.cycle), sys.particles.x[k], sys.particles.y[k]));
       }
       if (ok >= sc.preparation.stable_checks) {
         progress.done();
-        log(fmt("%s: equilibrium after %lld cycles: sigma11/p0 = %.5f, sigma22/p0 = %.5f, "
+        log(format("%s: equilibrium after %lld cycles: sigma11/p0 = %.5f, sigma22/p0 = %.5f, "
                 "platen/p0 = %.5f, unbalanced = %.2e",
                 phase.c_str(), static_cast<long long>(c), m.sigma(1, 1) / p0, m.sigma(0, 0) / p0,
                 m.platen_stress / p0, m.unbalanced_ratio));
@@ -287,7 +280,7 @@ bool settle(System& sys, const Scene& sc, bool membranes,
   }
   progress.done();
   const BiaxialMeasures m = measure_biaxial(sys);
-  log(fmt("%s: no equilibrium within %lld cycles (sigma11/p0 = %.5f, sigma22/p0 = %.5f, "
+  log(format("%s: no equilibrium within %lld cycles (sigma11/p0 = %.5f, sigma22/p0 = %.5f, "
           "unbalanced = %.2e); continuing from this state",
           phase.c_str(), static_cast<long long>(max_cycles), m.sigma(1, 1) / p0, m.sigma(0, 0) / p0,
           m.unbalanced_ratio));
@@ -358,7 +351,7 @@ void prepare_reference(System& sys, const Scene& sc, const ParticleFile* file, P
   if (file) {
     std::tie(frame_w, frame_h) = add_file_discs(sys, *file, sc.specimen.density);
     d.r = file->r;
-    log(fmt("specimen: %zu discs from %s, frame %.4f m x %.4f m (their bounding box)", d.r.size(),
+    log(format("specimen: %zu discs from %s, frame %.4f m x %.4f m (their bounding box)", d.r.size(),
             sc.specimen.file.c_str(), frame_w, frame_h));
   } else {
     const SpecimenSpec spec = specimen_spec(sc);
@@ -379,7 +372,7 @@ void prepare_reference(System& sys, const Scene& sc, const ParticleFile* file, P
   sys.params.local_damping = sc.preparation.local_damping;
   sys.walls = frame_walls(frame_w, frame_h, prep_platen, smooth_law(sc));
   if (!file)
-    log(fmt("generate: %zu discs placed at random in %.3f m x %.3f m at %.2f x their radii (seed %lld), "
+    log(format("generate: %zu discs placed at random in %.3f m x %.3f m at %.2f x their radii (seed %lld), "
             "time step %.3g s",
             d.r.size(), frame_w, frame_h, sc.preparation.initial_scale, static_cast<long long>(sc.specimen.seed),
             sys.params.dt));
@@ -422,7 +415,7 @@ void prepare_reference(System& sys, const Scene& sc, const ParticleFile* file, P
     double solid = 0;
     for (std::size_t k = 0; k < sys.particles.size(); ++k)
       solid += M_PI * sys.particles.radius[k] * sys.particles.radius[k];
-    log(fmt("compact: frame %.4f m x %.4f m, solid fraction %.4f, coordination %.2f", m.area / m.height,
+    log(format("compact: frame %.4f m x %.4f m, solid fraction %.4f, coordination %.2f", m.area / m.height,
             m.height, solid / m.area, m.coordination));
   }
 
@@ -447,7 +440,7 @@ void prepare_reference(System& sys, const Scene& sc, const ParticleFile* file, P
   settle(sys, sc, true, sc.preparation.max_cycles, "relax", progress, log);
   for (MembraneChain& m : sys.membranes) m.reset_rest_lengths(sys.particles, true);
   sys.params.dt = sc.time.dt;  // the compression's, as for an assembly from the cache
-  log(fmt("reference assembly ready after %llu cycles, %.1f s",
+  log(format("reference assembly ready after %llu cycles, %.1f s",
           static_cast<unsigned long long>(sys.cycle),
           std::chrono::duration<double>(Clock::now() - t0).count()));
 }
@@ -519,8 +512,8 @@ LoopState start_compression(System& sys, const Scene& sc, const RunOptions& opt,
       ContactParams wl = platen_law(sc);
       sys.walls = frame_walls(w, h, wl, wl);
     }
-    log(fmt("specimen: %zu discs from %s, %s", file->x.size(), sc.specimen.file.c_str(),
-            bounds == "box" ? fmt("in a rigid box %.4f m x %.4f m", w, h).c_str() : "no boundaries"));
+    log(format("specimen: %zu discs from %s, %s", file->x.size(), sc.specimen.file.c_str(),
+            bounds == "box" ? format("in a rigid box %.4f m x %.4f m", w, h).c_str() : "no boundaries"));
   } else if (fs::exists(cached)) {
     try {
       load_state(cached, sys);
@@ -555,7 +548,7 @@ LoopState start_compression(System& sys, const Scene& sc, const RunOptions& opt,
   ls.tracers = static_cast<std::int64_t>(cs.tracers);
   ls.reference_from_cache = from_cache;
   ls.preparation_seconds = prep_seconds;
-  log(fmt("compress: H0 = %.5f m, A0 = %.6f m^2, platen speed %.4g m/s each, %lld cycles to eps11 = %g, %zu tracers",
+  log(format("compress: H0 = %.5f m, A0 = %.6f m^2, platen speed %.4g m/s each, %lld cycles to eps11 = %g, %zu tracers",
           ls.h0, ls.a0, 0.5 * ls.platen_speed, static_cast<long long>(sc.loading.cycles), sc.loading.axial_strain,
           cs.tracers));
   return ls;
@@ -631,21 +624,21 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
     const ContactParams law = specimen_law(sc);
     const double dt_crit = critical_time_step(law, probe.particles, has_rolling(law),
                                               static_cast<int>(sc.time.critical_coordination));
-    std::cout << fmt("time step %.3g s, critical time step %.3g s (ratio %.2f)", sc.time.dt, dt_crit,
+    std::cout << format("time step %.3g s, critical time step %.3g s (ratio %.2f)", sc.time.dt, dt_crit,
                      sc.time.dt / dt_crit)
               << '\n';
     if (sc.time.dt > dt_crit && !sc.time.allow_unstable)
-      throw InputError(fmt("time.dt = %.4g s exceeds the critical time step %.4g s; lower it or set "
+      throw InputError(format("time.dt = %.4g s exceeds the critical time step %.4g s; lower it or set "
                            "time.allow_unstable = true",
                            sc.time.dt, dt_crit));
     if (bounds == "biaxial") {
       const double prep_dt = preparation_dt(sc, probe.particles);
       const double prep_crit = preparation_critical_dt(sc, probe.particles);
-      std::cout << fmt("preparation time step %.3g s, critical %.3g s (ratio %.2f)", prep_dt, prep_crit,
+      std::cout << format("preparation time step %.3g s, critical %.3g s (ratio %.2f)", prep_dt, prep_crit,
                        prep_dt / prep_crit)
                 << '\n';
       if (prep_dt > prep_crit && !sc.time.allow_unstable)
-        throw InputError(fmt("preparation.dt = %.4g s exceeds the preparation's critical time step %.4g s (no "
+        throw InputError(format("preparation.dt = %.4g s exceeds the preparation's critical time step %.4g s (no "
                              "rolling resistance); lower it or set time.allow_unstable = true",
                              sc.preparation.dt, prep_crit));
     }
@@ -663,7 +656,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   log.file.open(out.path("log.txt"), opt.resume ? std::ios::app : std::ios::trunc);
   Progress progress(opt.progress);
   if (!opt.resume) out.write_text("scene.toml", opt.scene_text);
-  log(fmt("mdem: %lld discs, alpha = %g, %d threads, kernel %s",
+  log(format("mdem: %lld discs, alpha = %g, %d threads, kernel %s",
           static_cast<long long>(opt.resume ? sys.particles.size()
                                             : file ? file->x.size() : static_cast<std::size_t>(sc.specimen.count)),
           sc.contact.alpha, omp_get_max_threads(), sc.run.kernel.c_str()));
@@ -675,7 +668,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
                                            {"scene", toml::parse(opt.scene_text)}}}
        << '\n';
     out.write_text("summary.json", js.str());
-    log(fmt("prepare: the reference assembly is in %s (and the cache)", out.path("reference.state").c_str()));
+    log(format("prepare: the reference assembly is in %s (and the cache)", out.path("reference.state").c_str()));
     return 0;
   }
 
@@ -691,7 +684,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   const double prep_seconds = ls.preparation_seconds;
   const auto n_tracers = static_cast<std::size_t>(ls.tracers);
   if (opt.resume) {
-    log(fmt("resume: from the checkpoint after compression cycle %lld of %lld (%s)",
+    log(format("resume: from the checkpoint after compression cycle %lld of %lld (%s)",
             static_cast<long long>(ls.cycle), static_cast<long long>(cycles),
             checkpoints.file().c_str()));
     // history.csv and the .pvd series back to the checkpoint (resume_state checked the rows)
@@ -743,7 +736,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   };
   std::int64_t cycles_done = c_start;
   for (std::int64_t c = c_start;; ++c) {
-    compute_forces_checked(sys, "compress", fmt(" (compression cycle %lld)", static_cast<long long>(c)) +
+    compute_forces_checked(sys, "compress", format(" (compression cycle %lld)", static_cast<long long>(c)) +
                                                 checkpoints.kept());
     const double eps11 = platens ? (h0 - specimen_height(sys)) / h0 : 0.0;
     bool stage = false, record = false, finished = false;
@@ -782,14 +775,14 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
     }
     const bool extra = sc.output.every > 0 && c > 0 && c % sc.output.every == 0;
     if (record || extra) {
-      check_finite(sys, "compress", fmt(" (compression cycle %lld, eps11 = %.4f)", static_cast<long long>(c), eps11) +
+      check_finite(sys, "compress", format(" (compression cycle %lld, eps11 = %.4f)", static_cast<long long>(c), eps11) +
                                         checkpoints.kept());
       const BiaxialMeasures m = measured ? *measured : measure_biaxial(sys);
       last = m;
       const double epsv = (a0 - m.area) / a0;
       const double ratio = m.sigma(0, 0) != 0.0 ? m.sigma(1, 1) / m.sigma(0, 0) : 0.0;
       if (!std::isfinite(m.sigma.sum()) || !std::isfinite(m.kinetic_energy))
-        throw NonFiniteError(fmt("a stress or the kinetic energy is not finite at cycle %llu (eps11 = %.4f)",
+        throw NonFiniteError(format("a stress or the kinetic energy is not finite at cycle %llu (eps11 = %.4f)",
                                  static_cast<unsigned long long>(sys.cycle), eps11) + checkpoints.kept());
       const std::int64_t esc = find_escaped(sys);
       if (esc >= 0) {
@@ -798,7 +791,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
         snaps.write(sys, m, static_cast<double>(sys.cycle - c0), 0.0, eps11, epsv, ratio);
       }
       if (esc >= 0)
-        throw std::runtime_error(fmt("disc %lld escaped the specimen at cycle %llu (eps11 = %.4f, at x = %.5f m, y = %.5f m)",
+        throw std::runtime_error(format("disc %lld escaped the specimen at cycle %llu (eps11 = %.4f, at x = %.5f m, y = %.5f m)",
                                      static_cast<long long>(esc), static_cast<unsigned long long>(sys.cycle), eps11,
                                      sys.particles.x[sys.particles.index_of[static_cast<std::size_t>(esc)]],
                                      sys.particles.y[sys.particles.index_of[static_cast<std::size_t>(esc)]]));
@@ -832,7 +825,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
                                     : static_cast<double>(c) / static_cast<double>(cycles);
       progress.remaining(steps ? static_cast<double>(n_steps - step) / std::max<double>(step, 1) * static_cast<double>(c)
                                : static_cast<double>(cycles - c));
-      progress.show("compress", fraction, fmt("eps11 %.4f  s11/s22 %.3f  epsv %+.4f", eps11, ratio, epsv),
+      progress.show("compress", fraction, format("eps11 %.4f  s11/s22 %.3f  epsv %+.4f", eps11, ratio, epsv),
                     static_cast<double>(c - c_start) / std::max(secs, 1e-9));
     }
     cycles_done = c;
@@ -862,7 +855,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   if (sc.analysis.enabled && platens) {
     const auto t_an = Clock::now();
     an = analyse_run(out.dir(), sc.analysis, [&](const std::string& line) { log(line); });
-    log(fmt("analysis: %.1f s", std::chrono::duration<double>(Clock::now() - t_an).count()));
+    log(format("analysis: %.1f s", std::chrono::duration<double>(Clock::now() - t_an).count()));
   }
 
   std::size_t n_inner = 0;
@@ -897,7 +890,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   if (steps) {
     summary.insert("loading_steps", n_steps);
     summary.insert("holds_at_max_cycles", holds_at_max);
-    log(fmt("compress: %lld steps of eps11 = %g in %lld cycles (%lld of platen motion); %lld holds ended at "
+    log(format("compress: %lld steps of eps11 = %g in %lld cycles (%lld of platen motion); %lld holds ended at "
             "loading.relax_max_cycles",
             static_cast<long long>(n_steps), sc.loading.step_strain, static_cast<long long>(cycles_done),
             static_cast<long long>(cycles), static_cast<long long>(holds_at_max)));
@@ -920,7 +913,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   std::ostringstream js;
   js << toml::json_formatter{summary} << '\n';
   out.write_text("summary.json", js.str());
-  log(fmt("done: peak stress ratio %.4f at eps11 = %.4f (boundary ratio %.4f at %.4f); membrane load share "
+  log(format("done: peak stress ratio %.4f at eps11 = %.4f (boundary ratio %.4f at %.4f); membrane load share "
           "<= %.3f %%; %.1f s (%.0f compression cycles/s)",
           peak_ratio, eps_at_peak, peak_boundary, eps_at_boundary_peak, 100 * max_membrane_share, wall_seconds,
           static_cast<double>(cycles_done - c_start) / comp_seconds));

@@ -1,5 +1,6 @@
 #include "checkpoint.hpp"
 
+#include "mdem/format.hpp"
 #include "mdem/health.hpp"
 
 #include <csignal>
@@ -20,12 +21,6 @@ volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_signal(int sig) {
   g_signal = sig;
   // SA_RESETHAND: the next one takes the default action (ends the process at once)
-}
-
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
 }
 
 }  // namespace
@@ -90,7 +85,7 @@ LoopState LoopState::from_meta(const StateMeta& meta) {
   auto count = [&](const char* key) {
     const double v = get(key);
     if (!(v >= 0 && v < 9.0e15 && v == std::floor(v)))
-      throw std::runtime_error(std::string("the checkpoint's loop variable ") + key + " = " + number(v) +
+      throw std::runtime_error(std::string("the checkpoint's loop variable ") + key + " = " + format("%g", v) +
                                " is not a count");
     return static_cast<std::int64_t>(v);
   };

@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "biaxial_run.hpp"
+#include "mdem/format.hpp"
 
 #include "mdem/viz/atomic_file.hpp"
 #include "mdem/viz/csv.hpp"
@@ -135,13 +136,12 @@ void Snapshots::write(const System& sys, const BiaxialMeasures& m, double cycle,
   fd.add_scalar("stress_ratio", ratio, "sigma11/sigma22 [-]");
   fd.add_scalar("sigma11", m.sigma(1, 1), "vertical stress from contacts [Pa]");
   fd.add_scalar("sigma22", m.sigma(0, 0), "lateral stress from contacts [Pa]");
-  char name[64];
-  std::snprintf(name, sizeof name, "particles_%04d.vtu", s.count);
+  std::string name = format("particles_%04d.vtu", s.count);
   viz::write_particles_vtu(s.out.path(name), sys.particles, fd);
   // the series is indexed by axial strain (in %), so ParaView's time is eps11
   s.particles_pvd.add(100.0 * eps11, name);
   if (s.contacts) {
-    std::snprintf(name, sizeof name, "contacts_%04d.vtu", s.count);
+    name = format("contacts_%04d.vtu", s.count);
     viz::write_contacts_vtu(s.out.path(name), sys.particles, sys.contacts, fd);
     s.contacts_pvd.add(100.0 * eps11, name);
   }

@@ -2,17 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
+
+#include "mdem/format.hpp"
 
 namespace mdem {
-
-namespace {
-std::string fmt_value(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-}  // namespace
 
 std::string NonFinite::message() const {
   if (!*this) return "all values finite";
@@ -27,7 +20,7 @@ std::string NonFinite::message() const {
     where = "membrane " + std::to_string(other) + " at disc " + std::to_string(id);
   else
     where = "disc " + std::to_string(id);
-  return where + ": " + quantity + " = " + fmt_value(value);
+  return where + ": " + quantity + " = " + format("%.6g", value);
 }
 
 NonFinite first_non_finite(const Particles& p) {
@@ -126,7 +119,7 @@ double mechanical_energy(const System& s) { return s.kinetic_energy() + elastic_
 std::optional<std::string> EnergyWatch::sample(std::uint64_t cycle, double energy) {
   if (!std::isfinite(energy))
     return "energy blow-up at cycle " + std::to_string(cycle) + ": the mechanical energy is " +
-           fmt_value(energy) + " J/m";
+           format("%.6g", energy) + " J/m";
   while (!recent_.empty() && recent_.front().first + s_.window < cycle) recent_.pop_front();
   std::optional<std::string> msg;
   if (!recent_.empty() || s_.floor > 0.0) {
@@ -135,12 +128,12 @@ std::optional<std::string> EnergyWatch::sample(std::uint64_t cycle, double energ
     // a reference of exactly 0 (everything at rest, nothing overlapping) has no round-off that an
     // unstable step could amplify: motion from there is not a blow-up
     if (ref > 0.0 && energy > s_.factor * ref) {
-      std::string why = from_floor ? "the floor " + fmt_value(ref) + " J/m"
-                                   : "its least value " + fmt_value(ref) + " J/m at cycle " +
+      std::string why = from_floor ? "the floor " + format("%.6g", ref) + " J/m"
+                                   : "its least value " + format("%.6g", ref) + " J/m at cycle " +
                                          std::to_string(recent_.front().first) + " (within " +
                                          std::to_string(s_.window) + " cycles)";
       msg = "energy blow-up at cycle " + std::to_string(cycle) + ": the mechanical energy " +
-            fmt_value(energy) + " J/m is " + fmt_value(energy / ref) + " times " + why +
+            format("%.6g", energy) + " J/m is " + format("%.6g", energy / ref) + " times " + why +
             "; an unstable time step (above the critical one) gives this runaway growth";
     }
   }

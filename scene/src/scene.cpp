@@ -5,6 +5,8 @@
 
 #include <toml++/toml.h>
 
+#include "mdem/format.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -186,26 +188,10 @@ bool is_section(std::string_view name) {
 // ---------------------------------------------------------------------------------------------
 // Formatting
 
-std::string fmt(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::array<char, 64> buf{};
-  auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return std::string(buf.data(), end);
-}
-
-// A derived quantity for a message, to 4 significant digits.
-std::string fmt4(double v) {
-  std::array<char, 64> buf{};
-  auto [end, ec] =
-      std::to_chars(buf.data(), buf.data() + buf.size(), v, std::chars_format::general, 4);
-  return std::string(buf.data(), end);
-}
-
 // A TOML float literal that reads back to exactly v (the shortest round-trip digits, with
 // ".0" appended where they would otherwise read as an integer).
 std::string toml_float(double v) {
-  std::string s = fmt(v);
+  std::string s = shortest(v);
   if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
   return s;
 }
@@ -232,7 +218,7 @@ std::string toml_string(std::string_view v) {
 
 std::string fmt_list(const std::vector<double>& v) {
   std::string s = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + fmt(v[i]);
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + shortest(v[i]);
   return s + "]";
 }
 
@@ -400,7 +386,7 @@ double read_number(const Field& f, const Origin& o, const toml::node& n, const c
   }
   if (!std::isfinite(v))
     throw SceneError(std::string(f.key),
-                     o.prefix + std::string(f.key) + where + ": must be finite, got " + fmt(v),
+                     o.prefix + std::string(f.key) + where + ": must be finite, got " + shortest(v),
                      o.line, o.column);
   return v;
 }
@@ -413,7 +399,7 @@ std::int64_t read_integer(const Field& f, const Origin& o, const toml::node& n) 
     if (std::isfinite(v) && v == std::floor(v) && v >= -9223372036854775808.0 &&
         v < 9223372036854775808.0)
       return static_cast<std::int64_t>(v);
-    fail_type(f, o, "the non-integral float " + fmt(v));
+    fail_type(f, o, "the non-integral float " + shortest(v));
   }
   fail_type(f, o, type_name(n.type()) + unit_hint(f, n));
 }
@@ -535,13 +521,13 @@ void apply_override(Scene& s, const std::string& text, std::map<std::string, Ori
 }
 
 void positive(std::string_view key, double v) {
-  if (!(v > 0.0)) fail(key, "must be > 0, got " + fmt(v));
+  if (!(v > 0.0)) fail(key, "must be > 0, got " + shortest(v));
 }
 void non_negative(std::string_view key, double v) {
-  if (!(v >= 0.0)) fail(key, "must be >= 0, got " + fmt(v));
+  if (!(v >= 0.0)) fail(key, "must be >= 0, got " + shortest(v));
 }
 void unit_interval(std::string_view key, double v) {  // [0, 1)
-  if (!(v >= 0.0 && v < 1.0)) fail(key, "must be in [0, 1), got " + fmt(v));
+  if (!(v >= 0.0 && v < 1.0)) fail(key, "must be in [0, 1), got " + shortest(v));
 }
 void at_least(std::string_view key, std::int64_t v, std::int64_t lo) {
   if (v < lo) fail(key, "must be >= " + std::to_string(lo) + ", got " + std::to_string(v));
@@ -592,7 +578,7 @@ void validate(const Scene& s) {
   Scene copy = s;
   for (const Field& f : kFields) {
     if (const auto* g = std::get_if<double& (*)(Scene&)>(&f.get)) {
-      if (!std::isfinite((*g)(copy))) fail(f.key, "must be finite, got " + fmt((*g)(copy)));
+      if (!std::isfinite((*g)(copy))) fail(f.key, "must be finite, got " + shortest((*g)(copy)));
     } else if (const auto* ga = std::get_if<std::vector<double>& (*)(Scene&)>(&f.get)) {
       for (double v : (*ga)(copy))
         if (!std::isfinite(v))
@@ -633,8 +619,8 @@ void validate(const Scene& s) {
       const double area = phi * sp.width * sp.height;
       fail("specimen.count",
            std::to_string(sp.count) + " discs of radii " + fmt_list(sp.radii) + " m cover " +
-               fmt4(area) + " m^2, a solid fraction of " + fmt4(phi) + " in the " + fmt(sp.width) +
-               " m x " + fmt(sp.height) + " m frame (" + fmt4(sp.width * sp.height) +
+               format("%.4g", area) + " m^2, a solid fraction of " + format("%.4g", phi) + " in the " + shortest(sp.width) +
+               " m x " + shortest(sp.height) + " m frame (" + format("%.4g", sp.width * sp.height) +
                " m^2); it must be < 0.9: fewer discs or a larger specimen.width/specimen.height");
     }
   }
@@ -654,7 +640,7 @@ void validate(const Scene& s) {
   non_negative("contact.rolling_length", c.rolling_length);
   if (c.rolling_lever == "fixed" && !(c.rolling_length > 0.0))
     fail("contact.rolling_length", "must be positive when contact.rolling_lever = \"fixed\", got " +
-                                       fmt(c.rolling_length));
+                                       shortest(c.rolling_length));
 
   non_negative("wall.mu", s.wall.mu);
   non_negative("wall.alpha", s.wall.alpha);
@@ -670,12 +656,12 @@ void validate(const Scene& s) {
   positive("loading.confining_pressure", l.confining_pressure);
   at_least("loading.cycles", l.cycles, 1);
   if (!(l.axial_strain > 0.0 && l.axial_strain < 0.5))
-    fail("loading.axial_strain", "must be in (0, 0.5), got " + fmt(l.axial_strain));
+    fail("loading.axial_strain", "must be in (0, 0.5), got " + shortest(l.axial_strain));
   one_of("loading.mode", l.mode, {"constant_rate", "step_relax"});
   positive("loading.step_strain", l.step_strain);
   if (l.mode == "step_relax" && !(l.step_strain <= l.axial_strain))
-    fail("loading.step_strain", "must be at most loading.axial_strain = " + fmt(l.axial_strain) +
-                                    " with loading.mode = \"step_relax\", got " + fmt(l.step_strain));
+    fail("loading.step_strain", "must be at most loading.axial_strain = " + shortest(l.axial_strain) +
+                                    " with loading.mode = \"step_relax\", got " + shortest(l.step_strain));
   positive("loading.relax_tolerance", l.relax_tolerance);
   at_least("loading.relax_check", l.relax_check, 1);
   at_least("loading.relax_max_cycles", l.relax_max_cycles, 1);
@@ -684,22 +670,22 @@ void validate(const Scene& s) {
     auto steps = [&](double strain) { return strain / l.step_strain; };
     auto whole = [](double n) { return std::abs(n - std::round(n)) <= 1e-6 * std::max(1.0, n); };
     if (!whole(steps(l.axial_strain)))
-      fail("loading.step_strain", "must divide loading.axial_strain = " + fmt(l.axial_strain) + " (" +
-                                      fmt(steps(l.axial_strain)) + " steps) with loading.mode = \"step_relax\"");
+      fail("loading.step_strain", "must divide loading.axial_strain = " + shortest(l.axial_strain) + " (" +
+                                      shortest(steps(l.axial_strain)) + " steps) with loading.mode = \"step_relax\"");
     for (const double st : s.output.stages)
       if (st <= l.axial_strain && !whole(steps(st)))
         fail("loading.step_strain", "must divide every output.stages value with loading.mode = \"step_relax\"; " +
-                                        fmt(st) + " is " + fmt(steps(st)) + " steps");
+                                        shortest(st) + " is " + shortest(steps(st)) + " steps");
   }
 
   const auto& p = s.preparation;
   non_negative("preparation.friction", p.friction);
   unit_interval("preparation.local_damping", p.local_damping);
   if (!(p.initial_scale > 0.0 && p.initial_scale <= 1.0))
-    fail("preparation.initial_scale", "must be in (0, 1], got " + fmt(p.initial_scale));
+    fail("preparation.initial_scale", "must be in (0, 1], got " + shortest(p.initial_scale));
   at_least("preparation.growth_cycles", p.growth_cycles, 0);
   if (!(p.frame_solid_fraction >= 0.0 && p.frame_solid_fraction < 0.9))
-    fail("preparation.frame_solid_fraction", "must be in [0, 0.9), got " + fmt(p.frame_solid_fraction));
+    fail("preparation.frame_solid_fraction", "must be in [0, 0.9), got " + shortest(p.frame_solid_fraction));
   non_negative("preparation.dt", p.dt);
   at_least("preparation.max_cycles", p.max_cycles, 1);
   at_least("preparation.check_every", p.check_every, 1);
@@ -709,14 +695,14 @@ void validate(const Scene& s) {
   positive("preparation.unbalanced_tolerance", p.unbalanced_tolerance);
   at_least("preparation.stable_checks", p.stable_checks, 1);
   if (!(p.servo_gain > 0.0 && p.servo_gain <= 1.0))
-    fail("preparation.servo_gain", "must be in (0, 1], got " + fmt(p.servo_gain));
+    fail("preparation.servo_gain", "must be in (0, 1], got " + shortest(p.servo_gain));
   positive("preparation.max_wall_speed", p.max_wall_speed);
   // Consolidation passes after stable_checks consecutive checks, check_every cycles apart.
   if (p.stable_checks > p.max_cycles / p.check_every)
     fail("preparation.max_cycles",
          "consolidation can never pass: " + std::to_string(p.stable_checks) +
              " stable checks every " + std::to_string(p.check_every) + " cycles need at least " +
-             fmt(static_cast<double>(p.stable_checks) * static_cast<double>(p.check_every)) +
+             shortest(static_cast<double>(p.stable_checks) * static_cast<double>(p.check_every)) +
              " cycles, got max_cycles " + std::to_string(p.max_cycles));
 
   positive("time.dt", s.time.dt);
@@ -734,7 +720,7 @@ void validate(const Scene& s) {
   for (std::size_t i = 0; i < o.stages.size(); ++i) {
     if (!(o.stages[i] >= 0.0 && o.stages[i] <= l.axial_strain))
       fail("output.stages",
-           "every stage must be in [0, loading.axial_strain = " + fmt(l.axial_strain) + "], got " +
+           "every stage must be in [0, loading.axial_strain = " + shortest(l.axial_strain) + "], got " +
                fmt_list(o.stages) + " (a new loading.axial_strain needs its output.stages)");
     if (i > 0 && !(o.stages[i] > o.stages[i - 1]))
       fail("output.stages", "must be strictly ascending, got " + fmt_list(o.stages));
@@ -742,7 +728,7 @@ void validate(const Scene& s) {
 
   const auto& an = s.analysis;
   if (!(an.neighbours >= 3.0 && an.neighbours <= 1000.0))
-    fail("analysis.neighbours", "must be in [3, 1000] (a strain fit needs 3 centres), got " + fmt(an.neighbours));
+    fail("analysis.neighbours", "must be in [3, 1000] (a strain fit needs 3 centres), got " + shortest(an.neighbours));
   at_least("analysis.bands", an.bands, 2);
   if (an.bands % 2 != 0 || an.bands > 64)
     fail("analysis.bands", "must be even (the centre line splits them in halves) and <= 64, got " +

@@ -5,6 +5,8 @@
 #include <set>
 #include <stdexcept>
 
+#include "mdem/format.hpp"
+
 namespace mdem::viz {
 
 namespace fs = std::filesystem;
@@ -98,11 +100,7 @@ std::string join_names(const std::vector<CsvColumn>& columns) {
 
 }  // namespace
 
-std::string format_csv_number(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+std::string format_csv_number(double v) { return shortest(v); }
 
 std::string format_csv_number(std::int64_t v) {
   char buf[32];

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mdem/format.hpp"
 #include "mdem/viz/atomic_file.hpp"
 
 namespace mdem::viz {
@@ -50,12 +51,6 @@ std::string xml_unescape(std::string_view s, const fs::path& path) {
     k = end;
   }
   return out;
-}
-
-std::string format_double(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
 }
 
 bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
@@ -173,7 +168,7 @@ std::string PvdCollection::xml() const {
       "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
       "  <Collection>\n";
   for (const PvdEntry& e : entries_)
-    s += "    <DataSet timestep=\"" + format_double(e.time) + "\" group=\"\" part=\"" + std::to_string(e.part) +
+    s += "    <DataSet timestep=\"" + shortest(e.time) + "\" group=\"\" part=\"" + std::to_string(e.part) +
          "\" file=\"" + xml_escape(e.file) + "\"/>\n";
   s += "  </Collection>\n</VTKFile>\n";
   return s;
