@@ -9,7 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "binary_io.hpp"
+#include "mdem/viz/binary_io.hpp"
 #include "mdem/format.hpp"
 #include "mdem/viz/atomic_file.hpp"
 #include "mdem/viz/csv.hpp"

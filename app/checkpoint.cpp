@@ -1,7 +1,6 @@
 #include "checkpoint.hpp"
 
 #include "mdem/format.hpp"
-#include "mdem/health.hpp"
 
 #include <csignal>
 #include <cmath>
@@ -37,17 +36,6 @@ void install_interrupt_handlers() {
 int interrupt_signal() { return g_signal; }
 
 void request_interrupt(int sig) { g_signal = sig; }
-
-std::string find_non_finite(const System& sys) {
-  const NonFinite bad = first_non_finite(sys);
-  return bad ? bad.message() : std::string();
-}
-
-void check_finite(const System& sys, const std::string& phase, const std::string& where) {
-  const std::string bad = find_non_finite(sys);
-  if (bad.empty()) return;
-  throw NonFiniteError(phase + ": " + bad + " at cycle " + std::to_string(sys.cycle) + where);
-}
 
 // ---------------------------------------------------------------------------------------------
 

@@ -1,6 +1,7 @@
 // What keeps a run from losing work: checkpoints of the compression loop (every
-// output.checkpoint_every cycles and on SIGINT/SIGTERM), the loop variables they carry, and the
-// check that stops a run whose discs hold a NaN or an infinity before it spoils a checkpoint.
+// output.checkpoint_every cycles and on SIGINT/SIGTERM) and the loop variables they carry; a run
+// whose discs hold a NaN or an infinity stops before it spoils a checkpoint (check_finite,
+// mdem/biaxial/failures.hpp).
 //
 // A checkpoint is `<run>/checkpoint.state` (state_io.hpp: versioned, checksummed, written
 // atomically): the System exactly as it is between two cycles, the loop variables (LoopState),
@@ -15,8 +16,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "mdem/biaxial/compression.hpp"
+#include "mdem/biaxial/failures.hpp"
 #include "mdem/system.hpp"
-#include "state_io.hpp"
+#include "mdem/viz/state_io.hpp"
 
 namespace mdem {
 
@@ -39,45 +42,14 @@ class Interrupted : public std::runtime_error {
   int sig_;
 };
 
-/// A disc or wall holds a NaN or an infinity (a run failure, exit code 1).
-class NonFiniteError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-/// "" when every value of the system is finite (its discs' state and forces, the contact
-/// histories and forces, the walls, the membranes); otherwise what is not, as
-/// first_non_finite(sys).message() (mdem/health.hpp) words it, e.g. "disc 17: vx = nan".
-std::string find_non_finite(const System& sys);
-
-/// Throws NonFiniteError "<phase>: disc 17: vx = nan at cycle 1234<where>" if find_non_finite
-/// finds something.
-void check_finite(const System& sys, const std::string& phase, const std::string& where = "");
-
-/// The variables of the compression loop, all a checkpoint needs beside the System.
-struct LoopState {
-  std::int64_t cycle = 0;              // -, compression cycles done (the next one to run)
-  std::int64_t next_stage = 0;         // -, index of the next output.stages snapshot
-  double peak_ratio = 0.0;             // -, peak sigma11/sigma22 so far
-  double eps_at_peak = 0.0;            // -, eps11 at that peak
-  double peak_boundary_ratio = 0.0;    // -, peak boundary ratio (platen stress / p0) so far
-  double eps_at_boundary_peak = 0.0;   // -, eps11 at that peak
-  double max_membrane_share = 0.0;     // -, largest membrane share of the axial load so far
-  double h0 = 0.0;                     // m, specimen height at the start of compression
-  double a0 = 0.0;                     // m^2, specimen area at the start of compression
-  double platen_speed = 0.0;           // m/s, closing speed of the two platens together
-  std::int64_t preparation_cycles = 0; // -, System::cycle at the start of compression
-  std::int64_t tracers = 0;            // -, tracer discs flagged
+/// The variables of the run, all a checkpoint needs beside the System: the compression's loop
+/// variables (mdem/biaxial/compression.hpp) and the run folder's.
+struct LoopState : CompressionState {
   bool reference_from_cache = false;
   double preparation_seconds = 0.0;    // s
   std::int64_t snapshots = 0;          // -, VTU snapshots written
   double last_snapshot_time = -std::numeric_limits<double>::infinity();  // their .pvd time, % eps11
   std::int64_t history_bytes = 0;      // -, size of history.csv
-  // loading.mode = "step_relax"
-  std::int64_t step = 0;               // -, the step being loaded or held (1-based; 0: none yet)
-  bool holding = false;                // the platens are held and the step relaxes
-  std::int64_t hold_cycles = 0;        // -, cycles held in this step so far
-  std::int64_t holds_at_max = 0;       // -, holds that ended at loading.relax_max_cycles
 
   [[nodiscard]] StateMeta to_meta() const;
   /// Throws std::runtime_error naming a missing key.

@@ -7,12 +7,12 @@
 #include <filesystem>
 #include <vector>
 
+#include "mdem/biaxial/specimen.hpp"
+
 namespace mdem {
 
-struct ParticleFile {
-  std::vector<double> x, y, r;         // m
-  std::vector<double> vx, vy, omega;   // m/s, rad/s (zero when not given)
-};
+/// The discs of a file: x, y, r (m) and vx, vy, omega (m/s, rad/s; zero when not given).
+using ParticleFile = DiscSet;
 
 /// Reads and checks a particle file. Throws InputError (biaxial_run.hpp) naming the file and the
 /// row for a malformed row, a non-finite or non-positive value, a duplicate id, coincident centres,

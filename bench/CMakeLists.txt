@@ -2,7 +2,7 @@
 #   mdem_bench [--benchmark_filter=...] [--benchmark_repetitions=5 --benchmark_report_aggregates_only=true]
 # The packing is read from $MDEM_PACKING, else from bench/data/packing.data (bench/data/README.md);
 # without it every benchmark is skipped with an error message. bench_biaxial.cpp (with
-# the app, MDEM_WITH_VTK) needs a cached reference assembly instead: see the top of that file.
+# MDEM_WITH_VTK) needs a cached reference assembly instead: see the top of that file.
 find_package(benchmark REQUIRED)
 
 add_executable(mdem_bench
@@ -16,10 +16,11 @@ add_executable(mdem_bench
   bench_integrate.cpp
 )
 target_link_libraries(mdem_bench PRIVATE mdem_biaxial benchmark::benchmark)
-# The biaxial test itself (the app's reference assembly and compression set-up): with the app only.
-if(TARGET mdem_app)
+# The biaxial test itself (the cached reference assembly, read with the state files of viz/): with
+# VTK only.
+if(TARGET mdem_viz)
   target_sources(mdem_bench PRIVATE bench_biaxial.cpp)
-  target_link_libraries(mdem_bench PRIVATE mdem_app)
+  target_link_libraries(mdem_bench PRIVATE mdem_viz)
 endif()
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _mdem_bt)
 get_target_property(_mdem_flag_opts mdem_flags INTERFACE_COMPILE_OPTIONS)

@@ -1,11 +1,11 @@
 // Two families on the paper's test itself (issue #5: the end-to-end cycle and the boundaries): the
 // reference assembly (15840 discs, two platens, two membranes under p0) as `mdem run` prepares and
-// caches it, with the compression set up as run_scene does it (the app's set_compression_laws and
-// begin_compression: the scene's law, platens closing at constant speed, the membranes at their
+// caches it, with the compression set up as run_scene does it (the biaxial module's
+// set_compression_laws and begin_compression: the scene's law, platens closing at constant speed, the membranes at their
 // prepared pressure, no servo), so that both follow the app's trajectory bit for bit.
 //
-// The reference is the cached file of the default scene, reference-<key>.state (key: the app's
-// reference_cache_name), looked up in
+// The reference is the cached file of the default scene, reference-<key>.state (key:
+// reference_cache_name, mdem/viz/state_io.hpp), looked up in
 //   $MDEM_REFERENCE            a state file (taken as it is), or a folder of cached references
 //   <source>/runs/.mdem-cache  where `mdem run --out runs/NAME` run from the source tree caches it
 //   <source>/.mdem-cache       where `mdem run` (run folder ./run) caches it
@@ -39,10 +39,11 @@
 #include <vector>
 
 #include "bench_common.hpp"
-#include "biaxial_run.hpp"
-#include "mdem/system.hpp"
+#include "mdem/biaxial/compression.hpp"
+#include "mdem/biaxial/laws.hpp"
 #include "mdem/scene.hpp"
-#include "state_io.hpp"
+#include "mdem/system.hpp"
+#include "mdem/viz/state_io.hpp"
 
 namespace mdem::bench {
 namespace {

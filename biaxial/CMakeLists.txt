@@ -8,9 +8,14 @@ add_library(mdem_biaxial
   src/servo.cpp
   src/compression.cpp
   src/pair_classes.cpp
+  src/laws.cpp
+  src/failures.cpp
+  src/phases.cpp
+  src/loading.cpp
+  src/reference.cpp
 )
 target_include_directories(mdem_biaxial PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(mdem_biaxial PUBLIC mdem_kernels)
+target_link_libraries(mdem_biaxial PUBLIC mdem_kernels mdem_scene)
 
 # The paper's section 4 measures (analysis.hpp): the radical tessellation comes from voro++
 # (Debian voro++-dev, no CMake package: found by hand).

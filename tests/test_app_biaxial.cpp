@@ -23,7 +23,7 @@
 #include "mdem/scene.hpp"
 #include "particle_file.hpp"
 #include "output.hpp"
-#include "state_io.hpp"
+#include "mdem/viz/state_io.hpp"
 
 #include <toml++/toml.h>
 

@@ -16,7 +16,7 @@
 #include "mdem/biaxial/platens.hpp"
 #include "mdem/biaxial/specimen.hpp"
 #include "mdem/scene.hpp"
-#include "state_io.hpp"
+#include "mdem/viz/state_io.hpp"
 
 using namespace mdem;
 using namespace mdem::test;

@@ -62,4 +62,19 @@ void calibrate_membrane_offsets(System& sys) {
   }
 }
 
+MembraneSpec membrane_spec(const Scene& sc) {
+  MembraneSpec ms;
+  ms.radius = sc.membrane.radius;
+  ms.density = sc.membrane.density;
+  ms.k_link = sc.membrane.k_link;
+  ms.damping_ratio = sc.membrane.damping_ratio;
+  ms.local_damping = sc.membrane.local_damping;
+  ms.pressure = sc.loading.confining_pressure;
+  return ms;
+}
+
+void reset_membrane_rest_lengths(System& sys) {
+  for (MembraneChain& m : sys.membranes) m.reset_rest_lengths(sys.particles, true);
+}
+
 }  // namespace mdem

@@ -78,4 +78,40 @@ DiscSet random_discs(const SpecimenSpec& s) {
   return d;
 }
 
+SpecimenSpec specimen_spec(const Scene& sc) {
+  SpecimenSpec s;
+  // preparation.frame_solid_fraction: the discs are generated in the frame shrunk (same aspect
+  // ratio) so that at full size they fill that fraction of it; a frame already as dense is kept
+  const double phi = solid_fraction(sc), target = sc.preparation.frame_solid_fraction;
+  const double shrink = target > phi ? std::sqrt(phi / target) : 1.0;
+  s.count = static_cast<std::size_t>(sc.specimen.count);
+  s.radii = sc.specimen.radii;
+  s.fractions = sc.specimen.fractions;
+  s.density = sc.specimen.density;
+  s.seed = static_cast<std::uint64_t>(sc.specimen.seed);
+  s.width = sc.specimen.width * shrink;
+  s.height = sc.specimen.height * shrink;
+  s.initial_scale = sc.preparation.initial_scale;
+  return s;
+}
+
+std::pair<double, double> add_discs(System& sys, const DiscSet& d, double density) {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (std::size_t k = 0; k < d.x.size(); ++k) {
+    x0 = std::min(x0, d.x[k] - d.r[k]);
+    x1 = std::max(x1, d.x[k] + d.r[k]);
+    y0 = std::min(y0, d.y[k] - d.r[k]);
+    y1 = std::max(y1, d.y[k] + d.r[k]);
+  }
+  const bool moving = d.vx.size() == d.x.size();
+  for (std::size_t k = 0; k < d.x.size(); ++k) {
+    const std::uint32_t id = sys.particles.add(d.x[k] - x0, d.y[k] - y0, d.r[k], density);
+    if (!moving) continue;
+    sys.particles.vx[id] = d.vx[k];
+    sys.particles.vy[id] = d.vy[k];
+    sys.particles.omega[id] = d.omega[k];
+  }
+  return {x1 - x0, y1 - y0};
+}
+
 }  // namespace mdem

@@ -546,6 +546,12 @@ void one_of(std::string_view key, const std::string& v,
 // ---------------------------------------------------------------------------------------------
 // Public
 
+std::string scene_values(const Scene& s) {
+  std::ostringstream values;
+  values << toml::parse(to_toml(s));
+  return values.str();
+}
+
 std::vector<std::string> scene_keys() {
   std::vector<std::string> keys;
   keys.reserve(kFields.size());

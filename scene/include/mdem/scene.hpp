@@ -185,6 +185,10 @@ void validate(const Scene& s);
 /// The scene as TOML, every key present, with its unit in a comment.
 std::string to_toml(const Scene& s);
 
+/// The value of every key as TOML without comments (toml++'s formatting of the parsed to_toml
+/// text): a text that changes when a value does, and only then (cache keys).
+std::string scene_values(const Scene& s);
+
 /// Every valid dotted key, in the order to_toml writes them.
 std::vector<std::string> scene_keys();
 

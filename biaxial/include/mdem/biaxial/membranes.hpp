@@ -3,6 +3,7 @@
 // lines, loaded by the confining pressure (MembraneChain, mdem/boundaries.hpp).
 #pragma once
 
+#include "mdem/scene.hpp"
 #include "mdem/system.hpp"
 
 namespace mdem {
@@ -16,6 +17,9 @@ struct MembraneSpec {
   double local_damping = 0.7;   // -, of the chain discs
 };
 
+/// The scene's membranes (membrane.*) at the confining pressure loading.confining_pressure.
+MembraneSpec membrane_spec(const Scene& sc);
+
 /// Replaces the side walls by two membranes of touching discs along the current side-wall lines,
 /// from the bottom platen to the top platen. The link rest lengths are the initial spacing. The
 /// system's pairs take the biaxial classes (pair_classes.hpp).
@@ -25,5 +29,9 @@ void attach_membranes(System& sys, const MembraneSpec& m);
 /// discs (weighted by their lateral force): chain discs sit in the grooves between inner discs, so
 /// the specimen surface they load lies less than one chain radius inside their centre line.
 void calibrate_membrane_offsets(System& sys);
+
+/// Sets every membrane link's rest length to its current spacing, at most the two discs' radii: the
+/// membranes shrink with the specimen without storing stress.
+void reset_membrane_rest_lengths(System& sys);
 
 }  // namespace mdem

@@ -4,7 +4,11 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
+
+#include "mdem/scene.hpp"
+#include "mdem/system.hpp"
 
 namespace mdem {
 
@@ -37,7 +41,8 @@ struct SpecimenSpec {
 };
 
 struct DiscSet {
-  std::vector<double> x, y, r;  // m: centres and nominal radii, in id order
+  std::vector<double> x, y, r;       // m: centres and nominal radii, in id order
+  std::vector<double> vx, vy, omega;  // m/s, rad/s: velocities (empty: at rest)
 };
 
 /// Numbers of discs of each radius: the fractions rounded by largest remainder, summing to count.
@@ -47,5 +52,14 @@ std::vector<std::size_t> radius_counts(const SpecimenSpec& s);
 /// [0, width] x [0, height] (random sequential addition; sizes in random order). Throws if the
 /// frame is too crowded to place them.
 DiscSet random_discs(const SpecimenSpec& s);
+
+/// The scene's specimen (specimen.*, preparation.initial_scale), generated in the frame shrunk (same
+/// aspect ratio) so that at full size its discs fill preparation.frame_solid_fraction of it; a frame
+/// already as dense is kept.
+SpecimenSpec specimen_spec(const Scene& sc);
+
+/// Adds the discs d (a particle file's) at their velocities, shifted so that their bounding box
+/// starts at (0, 0); returns the box's width and height (m).
+std::pair<double, double> add_discs(System& sys, const DiscSet& d, double density);
 
 }  // namespace mdem

@@ -1,4 +1,4 @@
-#include "binary_io.hpp"
+#include "mdem/viz/binary_io.hpp"
 
 #include <fstream>
 #include <sstream>

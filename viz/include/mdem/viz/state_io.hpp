@@ -7,6 +7,7 @@
 #include <map>
 #include <string>
 
+#include "mdem/scene.hpp"
 #include "mdem/system.hpp"
 
 namespace mdem {
@@ -43,5 +44,14 @@ Checkpoint load_checkpoint(const std::filesystem::path& file, System& sys);
 
 /// FNV-1a 64-bit hash of a string, as 16 hex digits (cache keys).
 std::string hash_hex(const std::string& text);
+
+/// Where a run into `out` looks for (and caches) its reference assembly: run.cache, or
+/// .mdem-cache beside the run folder (<out>/../.mdem-cache).
+std::filesystem::path reference_cache_dir(const Scene& sc, const std::filesystem::path& out);
+
+/// The cached reference assembly's file name in that folder, "reference-<key>.state": the key is a
+/// hash of reference_key(sc) (mdem/biaxial/reference.hpp) and of the particle file's bytes
+/// (`file_hash`, hash_hex of them; "" for a generated specimen).
+std::string reference_cache_name(const Scene& sc, const std::string& file_hash = "");
 
 }  // namespace mdem

@@ -1,4 +1,4 @@
-#include "state_io.hpp"
+#include "mdem/viz/state_io.hpp"
 
 #include <cstddef>
 #include <cstdio>
@@ -9,7 +9,8 @@
 #include <type_traits>
 #include <vector>
 
-#include "binary_io.hpp"
+#include "mdem/biaxial/reference.hpp"
+#include "mdem/viz/binary_io.hpp"
 
 namespace mdem {
 
@@ -206,6 +207,15 @@ Checkpoint load_checkpoint(const std::filesystem::path& file, System& sys) {
   r.end();
   sys.restore_build_state(b);
   return ck;
+}
+
+std::filesystem::path reference_cache_dir(const Scene& sc, const std::filesystem::path& out) {
+  return sc.run.cache.empty() ? std::filesystem::absolute(out).parent_path() / ".mdem-cache"
+                              : std::filesystem::path(sc.run.cache);
+}
+
+std::string reference_cache_name(const Scene& sc, const std::string& file_hash) {
+  return "reference-" + hash_hex(reference_key(sc) + file_hash) + ".state";
 }
 
 }  // namespace mdem
