@@ -1,5 +1,5 @@
 // mdem: the command-line driver. `mdem run [SCENE] ...`, `mdem run --resume DIR`, `mdem prepare
-// [SCENE] ...`, `mdem check SCENE`, `mdem analyse DIR`.
+// [SCENE] ...`, `mdem check SCENE`, `mdem params`, `mdem analyse DIR`.
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
@@ -61,6 +61,9 @@ int main(int argc, char** argv) {
   check->add_option("scene", check_file, "Scene file (TOML)")->required();
   check->add_option("--set,-s", check_sets, "Override a scene value, KEY=VALUE");
 
+  auto* params = app.add_subcommand(
+      "params", "Print every scene parameter (key, default, unit, range, what it is) as Markdown: docs/scene.md");
+
   auto* analyse = app.add_subcommand("analyse", "Analyse a run folder again (rotation, local strain, bands)");
   std::string analyse_dir;
   std::vector<std::string> analyse_sets;
@@ -79,6 +82,10 @@ int main(int argc, char** argv) {
       const mdem::Scene s = mdem::load_scene(check_file, check_sets);
       std::cout << mdem::to_toml(s);
       std::cerr << check_file << ": valid scene\n";
+      return 0;
+    }
+    if (*params) {
+      std::cout << mdem::scene_parameters_markdown();
       return 0;
     }
     if (*analyse) {

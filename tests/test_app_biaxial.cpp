@@ -210,6 +210,22 @@ TEST(BiaxialRun, ExistingOutputFolderIsRefusedWithoutForce) {
   fs::remove_all(dir);
 }
 
+// mdem check prints the effective scene (to_toml, every key of the parameter table with its unit,
+// meaning and range; test_scene checks it against the table) and mdem params the table itself.
+TEST(Check, PrintsTheEffectiveSceneAndParamsTheTable) {
+  const fs::path dir = fresh_dir("check");
+  const fs::path scene = source_dir() / "scenes" / "small_biaxial.toml";
+  const Result c = run_mdem({"check", scene.string(), "--set", "contact.alpha=1"}, dir);
+  EXPECT_EQ(c.code, 0) << c.err;
+  EXPECT_EQ(c.out, to_toml(load_scene(scene, {"contact.alpha=1"})));
+  EXPECT_NE(c.out.find("alpha = 1.0                             # -, rolling resistance coefficient"), std::string::npos)
+      << c.out;
+  const Result p = run_mdem({"params"}, dir);
+  EXPECT_EQ(p.code, 0) << p.err;
+  EXPECT_EQ(p.out, scene_parameters_markdown());
+  fs::remove_all(dir);
+}
+
 TEST(StateFile, RoundTripAndCorruptionIsRefused) {
   System sys;
   sys.particles.add(0.0, 0.0, 0.005, 2600);

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -522,27 +523,78 @@ TEST(Scene, SceneKeysAreUniqueAndDotted) {
     EXPECT_NE(std::find(keys.begin(), keys.end(), k), keys.end()) << k;
 }
 
-// Every field declared in scene.hpp has its key (a field added to Scene but not to the table in
-// scene.cpp would be silently unreadable and missing from to_toml): the header's declarations
-// "  <type> <name> = ...;" up to each "} <table>;" give the expected keys.
-TEST(Scene, EveryFieldOfSceneHppHasAKey) {
-  const std::string header = read(source_dir() / "scene" / "include" / "mdem" / "scene.hpp");
-  const std::regex field(
-      R"(^\s+(?:double|bool|std::int64_t|std::string|std::vector<double>)\s+(\w+)\b)");
-  const std::regex table(R"(^\s+\}\s*(\w+);)");
-  std::set<std::string> expected, pending;
-  std::istringstream lines(header.substr(header.find("struct Scene {")));
-  for (std::string line; std::getline(lines, line) && line != "};";) {
-    std::smatch m;
-    if (std::regex_search(line, m, field)) {
-      pending.insert(m[1]);
-    } else if (std::regex_search(line, m, table)) {
-      for (const auto& f : pending) expected.insert(m[1].str() + "." + f);
-      pending.clear();
+// mdem check prints to_toml: every key of the parameter table with its default, its unit and its
+// range. The defaults here are the table's own text (ParameterInfo::literal, the C++ literal of
+// mdem/scene_table.hpp read as TOML), not a Scene's values.
+TEST(Scene, CheckOutputHasEveryKeyOfTheTableWithItsDefaultUnitAndRange) {
+  const std::string text = to_toml(Scene{});
+  const toml::table printed = toml::parse(text);
+  std::map<std::string, std::string> comment;  // key -> its line's comment
+  std::istringstream lines(text);
+  std::string section;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    if (line[0] == '[') {
+      section = line.substr(1, line.find(']') - 1);
+      continue;
     }
+    const auto hash = line.find(" # ");
+    ASSERT_NE(hash, std::string::npos) << line;
+    comment[section + "." + line.substr(0, line.find(' '))] = line.substr(hash + 3);
   }
-  const auto keys = scene_keys();
-  EXPECT_EQ(std::set<std::string>(keys.begin(), keys.end()), expected);
+  const std::vector<ParameterInfo> params = scene_parameters();
+  EXPECT_EQ(params.size(), comment.size());
+  EXPECT_EQ(params.size(), scene_keys().size());
+  const std::regex list(R"(\(std::vector<double>\{(.*)\}\))");
+  auto shown = [](const toml::node& n) {
+    std::ostringstream o;
+    n.visit([&](const auto& v) { o << v; });
+    return o.str();
+  };
+  for (const ParameterInfo& p : params) {
+    SCOPED_TRACE(p.key);
+    std::string literal = p.literal;
+    std::smatch m;
+    if (std::regex_match(literal, m, list)) literal = "[" + m[1].str() + "]";
+    const toml::table want = toml::parse("v = " + literal);
+    const toml::node* got = printed.at_path(p.key).node();
+    ASSERT_NE(got, nullptr);
+    EXPECT_EQ(got->type(), want.get("v")->type()) << literal;
+    EXPECT_EQ(shown(*got), shown(*want.get("v"))) << literal;
+    ASSERT_TRUE(comment.contains(p.key));
+    const std::string& c = comment[p.key];
+    if (!p.unit.empty()) {
+      EXPECT_EQ(c.rfind(p.unit + ", ", 0), 0u) << c;
+    }
+    EXPECT_NE(c.find(p.doc), std::string::npos) << c;
+    if (!p.range.empty()) {
+      EXPECT_TRUE(c.ends_with("; " + p.range)) << c;
+    }
+    EXPECT_NE(p.doc, "");
+  }
+  // a few by hand: the Table 1 values and their units
+  const auto by_key = [&](const std::string& k) {
+    for (const ParameterInfo& p : params)
+      if (p.key == k) return p;
+    ADD_FAILURE() << k;
+    return ParameterInfo{};
+  };
+  EXPECT_EQ(by_key("contact.kn").literal, "1.0e8");
+  EXPECT_EQ(by_key("contact.kn").unit, "N/m");
+  EXPECT_EQ(by_key("contact.kn").range, "> 0");
+  EXPECT_EQ(by_key("contact.damping_ratio").range, "[0, 1)");
+  EXPECT_EQ(by_key("loading.confining_pressure").literal, "1.32e5");
+  EXPECT_EQ(by_key("loading.confining_pressure").unit, "Pa");
+  EXPECT_EQ(by_key("run.kernel").range, "\"fast\" | \"reference\"");
+  EXPECT_EQ(by_key("specimen.count").range, "[1, 2147483648)");
+}
+
+// docs/scene.md is `mdem params`'s output: it cannot drift from the table.
+TEST(Scene, DocsSceneMdIsTheTable) {
+  EXPECT_EQ(read(source_dir() / "docs" / "scene.md"), scene_parameters_markdown())
+      << "regenerate it: build/app/mdem params > docs/scene.md";
+  const std::string md = scene_parameters_markdown();
+  for (const std::string& k : scene_keys()) EXPECT_NE(md.find("| `" + k + "` |"), std::string::npos) << k;
 }
 
 TEST(Scene, ToTomlWritesEveryKeyWithAComment) {

@@ -1,7 +1,8 @@
 // The scene file: TOML (toml++) onto the defaults of Scene, --set overrides, range checks and
-// the effective-scene dump. One table of fields (kFields) drives parsing, the key list, the
-// suggestions and to_toml, so a new parameter is one line here plus its member in mdem/scene.hpp.
+// the effective-scene dump. The parameter table (mdem/scene_table.hpp, kFields here) drives
+// parsing, the key list, the suggestions, the range checks, to_toml and the docs.
 #include "mdem/scene.hpp"
+#include "mdem/scene_table.hpp"
 
 #include <toml++/toml.h>
 
@@ -25,125 +26,81 @@ namespace mdem {
 namespace {
 
 // ---------------------------------------------------------------------------------------------
-// The fields
+// The fields: the parameter table (mdem/scene_table.hpp) with a getter for each
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+/// The values a key takes alone: an interval of numbers (each end open or closed, or absent) or a
+/// list of names; a list key's every value.
+struct Range {
+  double lo = -inf, hi = inf;
+  bool lo_open = false, hi_open = false;
+  std::string_view names;  // "a|b|c": the values of a string key ("": any)
+  std::string_view why;    // the reason, for the message
+  std::string_view item = "value";  // what a list key holds, for the message ("every radius ...")
+  [[nodiscard]] constexpr Range because(std::string_view reason) const {
+    Range r = *this;
+    r.why = reason;
+    return r;
+  }
+  [[nodiscard]] constexpr Range every(std::string_view noun) const {
+    Range r = *this;
+    r.item = noun;
+    return r;
+  }
+  [[nodiscard]] bool contains(double v) const {
+    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+  [[nodiscard]] bool allows(std::string_view v) const {
+    if (names.empty()) return true;
+    for (std::string_view rest = names;;) {
+      const auto bar = rest.find('|');
+      if (rest.substr(0, bar) == v) return true;
+      if (bar == std::string_view::npos) return false;
+      rest.remove_prefix(bar + 1);
+    }
+  }
+  [[nodiscard]] std::vector<std::string_view> name_list() const {
+    std::vector<std::string_view> out;
+    for (std::string_view rest = names; !rest.empty();) {
+      const auto bar = rest.find('|');
+      out.push_back(rest.substr(0, bar));
+      rest = bar == std::string_view::npos ? std::string_view{} : rest.substr(bar + 1);
+    }
+    return out;
+  }
+  /// "> 0", ">= 1", "[0, 1)", "\"a\" | \"b\"", "" (any).
+  [[nodiscard]] std::string text() const;
+};
+
+constexpr Range any() { return {}; }
+constexpr Range positive() { return {0.0, inf, true, false, {}, {}, "value"}; }
+constexpr Range non_negative() { return {0.0, inf, false, false, {}, {}, "value"}; }
+constexpr Range at_least(double lo) { return {lo, inf, false, false, {}, {}, "value"}; }
+constexpr Range closed(double lo, double hi) { return {lo, hi, false, false, {}, {}, "value"}; }
+constexpr Range closed_open(double lo, double hi) { return {lo, hi, false, true, {}, {}, "value"}; }
+constexpr Range open_closed(double lo, double hi) { return {lo, hi, true, false, {}, {}, "value"}; }
+constexpr Range open_open(double lo, double hi) { return {lo, hi, true, true, {}, {}, "value"}; }
+constexpr Range one_of(std::string_view names) { return {-inf, inf, false, false, names, {}, "value"}; }
 
 using Getter = std::variant<double& (*)(Scene&), std::int64_t& (*)(Scene&), bool& (*)(Scene&),
                             std::string& (*)(Scene&), std::vector<double>& (*)(Scene&)>;
 
 struct Field {
-  std::string_view key;   // dotted, "section.name"
-  std::string_view unit;  // "-" for dimensionless, "" for flags and strings
+  std::string_view key;      // dotted, "section.name"
+  std::string_view unit;     // "-" for dimensionless, "" for flags and strings
+  Range range;
   std::string_view doc;
+  std::string_view literal;  // the default as the table writes it
   Getter get;
 };
 
 // clang-format off
-#define MDEM_FIELD(sec, name, unit, doc) \
-  Field { #sec "." #name, unit, doc, Getter{+[](Scene& s) -> auto& { return s.sec.name; }} }
+#define MDEM_FIELD(sec, name, type, value, unit, range, doc) \
+  Field{#sec "." #name, unit, range, doc, #value, Getter{+[](Scene& s) -> auto& { return s.sec.name; }}},
 // clang-format on
 
-const std::array kFields = {
-    MDEM_FIELD(specimen, count, "-", "inner discs"),
-    MDEM_FIELD(specimen, radii, "m", "disc radii"),
-    MDEM_FIELD(specimen, fractions, "-", "relative numbers of each radius (same length as radii)"),
-    MDEM_FIELD(specimen, density, "kg/m^3", "disc density"),
-    MDEM_FIELD(specimen, seed, "-", "generation seed (same seed, same specimen)"),
-    MDEM_FIELD(specimen, width, "m", "loading frame width"),
-    MDEM_FIELD(specimen, height, "m", "loading frame height"),
-    MDEM_FIELD(specimen, file, "", "CSV x,y,r[,vx,vy,omega] in SI units; \"\": generate"),
-    MDEM_FIELD(specimen, boundaries, "", "\"biaxial\" | \"box\" | \"none\""),
-
-    MDEM_FIELD(contact, kn, "N/m", "normal stiffness"),
-    MDEM_FIELD(contact, ks, "N/m", "shear stiffness"),
-    MDEM_FIELD(contact, kr, "N m/rad", "rolling stiffness"),
-    MDEM_FIELD(contact, damping_ratio, "-", "fraction of critical, normal and shear dashpots"),
-    MDEM_FIELD(contact, eta_r, "N m s/rad", "rolling dashpot"),
-    MDEM_FIELD(contact, mu, "-", "inter-particle friction"),
-    MDEM_FIELD(contact, cohesion, "N", "shear cohesion c"),
-    MDEM_FIELD(contact, alpha, "-", "rolling resistance coefficient (0: free rolling)"),
-    MDEM_FIELD(contact, moment_cohesion, "N m", "rolling cohesive moment M_c"),
-    MDEM_FIELD(contact, rolling_lever, "",
-               "B: \"mean_radius\" | \"min_radius\" | \"effective_radius\" (R*) | \"contact_width\" "
-               "(2 sqrt(R* delta)) | \"contact_chord\" (2 sqrt(2 R* delta)) | \"fixed\" (rolling_length)"),
-    MDEM_FIELD(contact, rolling_length, "m", "B of every contact when rolling_lever = \"fixed\""),
-
-    MDEM_FIELD(wall, mu, "-", "platen friction"),
-    MDEM_FIELD(wall, alpha, "-", "rolling resistance at the platens (B = r)"),
-
-    MDEM_FIELD(membrane, radius, "m", "chain disc radius"),
-    MDEM_FIELD(membrane, density, "kg/m^3", "chain disc density"),
-    MDEM_FIELD(membrane, k_link, "N/m", "link stiffness"),
-    MDEM_FIELD(membrane, damping_ratio, "-", "link dashpot, fraction of critical"),
-    MDEM_FIELD(membrane, local_damping, "-", "Cundall local damping of the chain discs"),
-
-    MDEM_FIELD(loading, confining_pressure, "Pa", "p0"),
-    MDEM_FIELD(loading, cycles, "-", "compression cycles to the final axial strain"),
-    MDEM_FIELD(loading, axial_strain, "-", "final eps11 (compression positive)"),
-    MDEM_FIELD(loading, mode, "",
-               "\"constant_rate\" (constant platen speed) | \"step_relax\" (steps of step_strain at that "
-               "speed, each held until the unbalanced-force ratio is below relax_tolerance)"),
-    MDEM_FIELD(loading, step_strain, "-", "step_relax: axial strain per step (divides every stage)"),
-    MDEM_FIELD(loading, relax_tolerance, "-",
-               "step_relax: a hold ends when the unbalanced-force ratio is below this"),
-    MDEM_FIELD(loading, relax_check, "-", "step_relax: cycles between the checks of a hold"),
-    MDEM_FIELD(loading, relax_max_cycles, "-", "step_relax: a hold ends after this many cycles"),
-
-    MDEM_FIELD(preparation, friction, "-", "inter-particle friction while compacting"),
-    MDEM_FIELD(preparation, local_damping, "-", "Cundall local damping while preparing"),
-    MDEM_FIELD(preparation, initial_scale, "-", "radii start at this fraction of their size"),
-    MDEM_FIELD(preparation, frame_solid_fraction, "-",
-               "generate in the frame shrunk so that the full-size discs fill this fraction of it (0: "
-               "the frame as given)"),
-    MDEM_FIELD(preparation, dt, "s",
-               "time step while preparing (0: 2 time.dt, or 0.85 of the preparation's critical step "
-               "if smaller); the compression keeps time.dt"),
-    MDEM_FIELD(preparation, growth_cycles, "-", "cycles of radius growth"),
-    MDEM_FIELD(preparation, max_cycles, "-", "consolidation gives up after this many cycles"),
-    MDEM_FIELD(preparation, check_every, "-", "cycles between equilibrium checks"),
-    MDEM_FIELD(preparation, stress_tolerance, "-", "|sigma - p0|/p0 for sigma11, sigma22, platens"),
-    MDEM_FIELD(preparation, compact_tolerance, "-",
-               "the same for the compaction in the rigid frame, and its unbalanced-force ratio (0: "
-               "stress_tolerance and unbalanced_tolerance)"),
-    MDEM_FIELD(preparation, lateral_tolerance, "-", "|sigma22 - p0|/p0 once the membranes confine"),
-    MDEM_FIELD(preparation, unbalanced_tolerance, "-",
-               "mean unbalanced force / mean contact force"),
-    MDEM_FIELD(preparation, stable_checks, "-", "consecutive checks that must pass"),
-    MDEM_FIELD(preparation, servo_gain, "-",
-               "wall servo: fraction of the stress error removed per cycle"),
-    MDEM_FIELD(preparation, max_wall_speed, "m/s", "wall servo speed limit"),
-
-    MDEM_FIELD(time, dt, "s", "time step"),
-    MDEM_FIELD(time, allow_unstable, "", "run even when dt exceeds the critical step"),
-    MDEM_FIELD(time, critical_coordination, "-", "contacts per disc assumed in the critical step"),
-
-    MDEM_FIELD(neighbour, skin, "m", "candidate-pair skin"),
-    MDEM_FIELD(neighbour, reorder, "", "sort the particle arrays into cell order at each rebuild"),
-
-    MDEM_FIELD(tracers, spacing, "m", "grid line spacing in the reference assembly"),
-    MDEM_FIELD(tracers, half_width, "m",
-               "a disc is a tracer when its centre is this close to a line"),
-
-    MDEM_FIELD(output, record_every, "-", "cycles between history rows"),
-    MDEM_FIELD(output, every, "-", "cycles between extra snapshots (0: stages only)"),
-    MDEM_FIELD(output, stages, "-", "eps11 of the snapshots, ascending"),
-    MDEM_FIELD(output, contacts, "", "write the contacts VTU with every snapshot"),
-    MDEM_FIELD(output, checkpoint_every, "-",
-               "compression cycles between checkpoints (0: only on SIGINT/SIGTERM)"),
-
-    MDEM_FIELD(analysis, enabled, "", "analyse the stages when the run ends (also: mdem analyse DIR)"),
-    MDEM_FIELD(analysis, neighbours, "-", "mean disc centres in the local-strain circle"),
-    MDEM_FIELD(analysis, bands, "-", "observation bands across the main shear band (even)"),
-    MDEM_FIELD(analysis, band_width, "d50", "width of each observation band (0: half the band thickness)"),
-    MDEM_FIELD(analysis, band_length, "d50",
-               "length of each band along the main band, centred on the specimen (0: the whole "
-               "specimen; = band_width: square cells; = bands x band_width: one square)"),
-    MDEM_FIELD(analysis, search_window, "d50", "width of the trial strips of the band search"),
-
-    MDEM_FIELD(run, threads, "-", "OpenMP threads (0: all cores)"),
-    MDEM_FIELD(run, kernel, "", "\"fast\" | \"reference\""),
-    MDEM_FIELD(run, cache, "",
-               "folder of cached reference assemblies (\"\": <out>/../.mdem-cache)"),
-};
+const std::array kFields = {MDEM_SCENE_PARAMETERS(MDEM_FIELD)};
 
 #undef MDEM_FIELD
 
@@ -152,20 +109,9 @@ struct Section {
   std::string_view doc;
 };
 
-const std::array kSections = {
-    Section{"specimen", "the inner discs and the loading frame"},
-    Section{"contact", "the MDEM contact law between discs (Table 1)"},
-    Section{"wall", "the contact law at the platens"},
-    Section{"membrane", "the flexible lateral membranes (chains of discs)"},
-    Section{"loading", "consolidation pressure and strain-controlled compression"},
-    Section{"preparation", "generation, radius growth and consolidation to p0"},
-    Section{"time", "time step"},
-    Section{"neighbour", "contact detection"},
-    Section{"tracers", "the grid of flagged discs (the paper's black discs)"},
-    Section{"output", "history rows and VTU snapshots"},
-    Section{"analysis", "rotation, local strain, shear band and band stresses (paper section 4)"},
-    Section{"run", "execution"},
-};
+#define MDEM_SECTION(section, Type, doc) Section{#section, doc},
+const std::array kSections = {MDEM_SCENE_SECTIONS(MDEM_SECTION)};
+#undef MDEM_SECTION
 
 const Field* find_field(std::string_view key) {
   for (const Field& f : kFields)
@@ -520,25 +466,48 @@ void apply_override(Scene& s, const std::string& text, std::map<std::string, Ori
   throw SceneError(std::string(key), std::string(key) + ": " + msg);
 }
 
-void positive(std::string_view key, double v) {
-  if (!(v > 0.0)) fail(key, "must be > 0, got " + shortest(v));
+std::string Range::text() const {
+  if (!names.empty()) {
+    std::string t;
+    for (std::string_view n : name_list()) t += (t.empty() ? "" : " | ") + toml_string(n);
+    return t;
+  }
+  if (lo == -inf && hi == inf) return "";
+  if (hi == inf) return (lo_open ? "> " : ">= ") + shortest(lo);
+  return (lo_open ? "(" : "[") + shortest(lo) + ", " + shortest(hi) + (hi_open ? ")" : "]");
 }
-void non_negative(std::string_view key, double v) {
-  if (!(v >= 0.0)) fail(key, "must be >= 0, got " + shortest(v));
+
+// "must be > 0", "must be in [0, 1) (why)", "must be one of "a", "b""
+std::string must_be(const Range& r) {
+  std::string m;
+  if (!r.names.empty()) {
+    for (std::string_view n : r.name_list()) m += (m.empty() ? "" : ", ") + toml_string(n);
+    m = "must be one of " + m;
+  } else {
+    m = (r.hi == inf ? "must be " : "must be in ") + r.text();
+  }
+  return r.why.empty() ? m : m + " (" + std::string(r.why) + ")";
 }
-void unit_interval(std::string_view key, double v) {  // [0, 1)
-  if (!(v >= 0.0 && v < 1.0)) fail(key, "must be in [0, 1), got " + shortest(v));
-}
-void at_least(std::string_view key, std::int64_t v, std::int64_t lo) {
-  if (v < lo) fail(key, "must be >= " + std::to_string(lo) + ", got " + std::to_string(v));
-}
-void one_of(std::string_view key, const std::string& v,
-            std::initializer_list<std::string_view> names) {
-  for (std::string_view n : names)
-    if (v == n) return;
-  std::string list;
-  for (std::string_view n : names) list += (list.empty() ? "\"" : ", \"") + std::string(n) + "\"";
-  fail(key, "must be one of " + list + ", got " + toml_string(v));
+
+// The key's value against its range in the table.
+void check_range(const Field& f, Scene& s) {
+  const Range& r = f.range;
+  std::visit(
+      [&](auto get) {
+        using T = std::remove_reference_t<decltype(get(s))>;
+        const T& v = get(s);
+        if constexpr (std::is_same_v<T, double>) {
+          if (!r.contains(v)) fail(f.key, must_be(r) + ", got " + shortest(v));
+        } else if constexpr (std::is_same_v<T, std::int64_t>) {
+          if (!r.contains(static_cast<double>(v))) fail(f.key, must_be(r) + ", got " + std::to_string(v));
+        } else if constexpr (std::is_same_v<T, std::string>) {
+          if (!r.allows(v)) fail(f.key, must_be(r) + ", got " + toml_string(v));
+        } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+          for (double x : v)
+            if (!r.contains(x)) fail(f.key, "every " + std::string(r.item) + " " + must_be(r) + ", got " + fmt_list(v));
+        }
+      },
+      f.get);
 }
 
 }  // namespace
@@ -580,7 +549,8 @@ std::vector<std::string> preset_overrides(const std::string& name) {
 }
 
 void validate(const Scene& s) {
-  // Every float finite (a Scene built in code may hold NaN; the parser rejects it earlier).
+  // Every float finite (a Scene built in code may hold NaN; the parser rejects it earlier), then
+  // every key in its range (the table), then the rules that tie keys together.
   Scene copy = s;
   for (const Field& f : kFields) {
     if (const auto* g = std::get_if<double& (*)(Scene&)>(&f.get)) {
@@ -591,32 +561,19 @@ void validate(const Scene& s) {
           fail(f.key, "every value must be finite, got " + fmt_list((*ga)(copy)));
     }
   }
+  for (const Field& f : kFields) check_range(f, copy);
 
   const auto& sp = s.specimen;
-  at_least("specimen.count", sp.count, 1);
-  // Ids are 32-bit (kernels/particles.hpp); keep room for the membrane discs.
-  if (sp.count > std::numeric_limits<std::int32_t>::max())
-    fail("specimen.count", "must be < 2^31 (disc ids are 32-bit), got " + std::to_string(sp.count));
   if (sp.radii.empty()) fail("specimen.radii", "must list at least one radius");
-  for (double r : sp.radii)
-    if (!(r > 0.0)) fail("specimen.radii", "every radius must be > 0, got " + fmt_list(sp.radii));
   if (sp.fractions.size() != sp.radii.size())
     fail("specimen.fractions",
          "must have one entry per radius (" + std::to_string(sp.radii.size()) + " radii " +
              fmt_list(sp.radii) + "), got " + std::to_string(sp.fractions.size()) + " " +
              fmt_list(sp.fractions));
   double sum_f = 0.0;
-  for (double f : sp.fractions) {
-    if (!(f >= 0.0))
-      fail("specimen.fractions", "every fraction must be >= 0, got " + fmt_list(sp.fractions));
-    sum_f += f;
-  }
+  for (double f : sp.fractions) sum_f += f;
   if (!(sum_f > 0.0))
     fail("specimen.fractions", "must have a positive sum, got " + fmt_list(sp.fractions));
-  positive("specimen.density", sp.density);
-  positive("specimen.width", sp.width);
-  positive("specimen.height", sp.height);
-  one_of("specimen.boundaries", sp.boundaries, {"biaxial", "box", "none"});
   // A specimen read from specimen.file brings its own discs, with any boundaries; the generator
   // must fit specimen.count discs into the frame.
   if (sp.file.empty()) {
@@ -625,52 +582,22 @@ void validate(const Scene& s) {
       const double area = phi * sp.width * sp.height;
       fail("specimen.count",
            std::to_string(sp.count) + " discs of radii " + fmt_list(sp.radii) + " m cover " +
-               format("%.4g", area) + " m^2, a solid fraction of " + format("%.4g", phi) + " in the " + shortest(sp.width) +
-               " m x " + shortest(sp.height) + " m frame (" + format("%.4g", sp.width * sp.height) +
+               format("%.4g", area) + " m^2, a solid fraction of " + format("%.4g", phi) + " in the " +
+               shortest(sp.width) + " m x " + shortest(sp.height) + " m frame (" +
+               format("%.4g", sp.width * sp.height) +
                " m^2); it must be < 0.9: fewer discs or a larger specimen.width/specimen.height");
     }
   }
 
   const auto& c = s.contact;
-  positive("contact.kn", c.kn);
-  positive("contact.ks", c.ks);
-  non_negative("contact.kr", c.kr);
-  unit_interval("contact.damping_ratio", c.damping_ratio);
-  non_negative("contact.eta_r", c.eta_r);
-  non_negative("contact.mu", c.mu);
-  non_negative("contact.cohesion", c.cohesion);
-  non_negative("contact.alpha", c.alpha);
-  non_negative("contact.moment_cohesion", c.moment_cohesion);
-  one_of("contact.rolling_lever", c.rolling_lever,
-         {"mean_radius", "min_radius", "effective_radius", "contact_width", "contact_chord", "fixed"});
-  non_negative("contact.rolling_length", c.rolling_length);
   if (c.rolling_lever == "fixed" && !(c.rolling_length > 0.0))
     fail("contact.rolling_length", "must be positive when contact.rolling_lever = \"fixed\", got " +
                                        shortest(c.rolling_length));
 
-  non_negative("wall.mu", s.wall.mu);
-  non_negative("wall.alpha", s.wall.alpha);
-
-  const auto& m = s.membrane;
-  positive("membrane.radius", m.radius);
-  positive("membrane.density", m.density);
-  positive("membrane.k_link", m.k_link);
-  unit_interval("membrane.damping_ratio", m.damping_ratio);
-  unit_interval("membrane.local_damping", m.local_damping);
-
   const auto& l = s.loading;
-  positive("loading.confining_pressure", l.confining_pressure);
-  at_least("loading.cycles", l.cycles, 1);
-  if (!(l.axial_strain > 0.0 && l.axial_strain < 0.5))
-    fail("loading.axial_strain", "must be in (0, 0.5), got " + shortest(l.axial_strain));
-  one_of("loading.mode", l.mode, {"constant_rate", "step_relax"});
-  positive("loading.step_strain", l.step_strain);
   if (l.mode == "step_relax" && !(l.step_strain <= l.axial_strain))
     fail("loading.step_strain", "must be at most loading.axial_strain = " + shortest(l.axial_strain) +
                                     " with loading.mode = \"step_relax\", got " + shortest(l.step_strain));
-  positive("loading.relax_tolerance", l.relax_tolerance);
-  at_least("loading.relax_check", l.relax_check, 1);
-  at_least("loading.relax_max_cycles", l.relax_max_cycles, 1);
   if (l.mode == "step_relax") {
     // every stage snapshot and the end are taken at the end of a step
     auto steps = [&](double strain) { return strain / l.step_strain; };
@@ -685,24 +612,6 @@ void validate(const Scene& s) {
   }
 
   const auto& p = s.preparation;
-  non_negative("preparation.friction", p.friction);
-  unit_interval("preparation.local_damping", p.local_damping);
-  if (!(p.initial_scale > 0.0 && p.initial_scale <= 1.0))
-    fail("preparation.initial_scale", "must be in (0, 1], got " + shortest(p.initial_scale));
-  at_least("preparation.growth_cycles", p.growth_cycles, 0);
-  if (!(p.frame_solid_fraction >= 0.0 && p.frame_solid_fraction < 0.9))
-    fail("preparation.frame_solid_fraction", "must be in [0, 0.9), got " + shortest(p.frame_solid_fraction));
-  non_negative("preparation.dt", p.dt);
-  at_least("preparation.max_cycles", p.max_cycles, 1);
-  at_least("preparation.check_every", p.check_every, 1);
-  positive("preparation.stress_tolerance", p.stress_tolerance);
-  non_negative("preparation.compact_tolerance", p.compact_tolerance);
-  positive("preparation.lateral_tolerance", p.lateral_tolerance);
-  positive("preparation.unbalanced_tolerance", p.unbalanced_tolerance);
-  at_least("preparation.stable_checks", p.stable_checks, 1);
-  if (!(p.servo_gain > 0.0 && p.servo_gain <= 1.0))
-    fail("preparation.servo_gain", "must be in (0, 1], got " + shortest(p.servo_gain));
-  positive("preparation.max_wall_speed", p.max_wall_speed);
   // Consolidation passes after stable_checks consecutive checks, check_every cycles apart.
   if (p.stable_checks > p.max_cycles / p.check_every)
     fail("preparation.max_cycles",
@@ -711,18 +620,7 @@ void validate(const Scene& s) {
              shortest(static_cast<double>(p.stable_checks) * static_cast<double>(p.check_every)) +
              " cycles, got max_cycles " + std::to_string(p.max_cycles));
 
-  positive("time.dt", s.time.dt);
-  at_least("time.critical_coordination", s.time.critical_coordination, 1);
-
-  positive("neighbour.skin", s.neighbour.skin);
-
-  positive("tracers.spacing", s.tracers.spacing);
-  non_negative("tracers.half_width", s.tracers.half_width);
-
   const auto& o = s.output;
-  at_least("output.record_every", o.record_every, 1);
-  at_least("output.every", o.every, 0);
-  at_least("output.checkpoint_every", o.checkpoint_every, 0);
   for (std::size_t i = 0; i < o.stages.size(); ++i) {
     if (!(o.stages[i] >= 0.0 && o.stages[i] <= l.axial_strain))
       fail("output.stages",
@@ -732,21 +630,9 @@ void validate(const Scene& s) {
       fail("output.stages", "must be strictly ascending, got " + fmt_list(o.stages));
   }
 
-  const auto& an = s.analysis;
-  if (!(an.neighbours >= 3.0 && an.neighbours <= 1000.0))
-    fail("analysis.neighbours", "must be in [3, 1000] (a strain fit needs 3 centres), got " + shortest(an.neighbours));
-  at_least("analysis.bands", an.bands, 2);
-  if (an.bands % 2 != 0 || an.bands > 64)
-    fail("analysis.bands", "must be even (the centre line splits them in halves) and <= 64, got " +
-                               std::to_string(an.bands));
-  non_negative("analysis.band_width", an.band_width);
-  non_negative("analysis.band_length", an.band_length);
-  positive("analysis.search_window", an.search_window);
-
-  at_least("run.threads", s.run.threads, 0);
-  if (s.run.threads > 1024)
-    fail("run.threads", "must be <= 1024, got " + std::to_string(s.run.threads));
-  one_of("run.kernel", s.run.kernel, {"fast", "reference"});
+  if (s.analysis.bands % 2 != 0)
+    fail("analysis.bands", "must be even (the centre line splits them in halves), got " +
+                               std::to_string(s.analysis.bands));
 }
 
 Scene parse_scene(const std::string& toml_text, const std::string& source_name,
@@ -796,12 +682,37 @@ Scene load_scene(const std::filesystem::path& file, const std::vector<std::strin
   return parse_scene(text.str(), file.string(), overrides);
 }
 
+namespace {
+// A value as to_toml writes it.
+std::string toml_value(const Field& f, Scene& s) {
+  return std::visit(
+      [&](auto get) {
+        using T = std::remove_reference_t<decltype(get(s))>;
+        const T& v = get(s);
+        if constexpr (std::is_same_v<T, double>) {
+          return toml_float(v);
+        } else if constexpr (std::is_same_v<T, std::int64_t>) {
+          return std::to_string(v);
+        } else if constexpr (std::is_same_v<T, bool>) {
+          return std::string(v ? "true" : "false");
+        } else if constexpr (std::is_same_v<T, std::string>) {
+          return toml_string(v);
+        } else {
+          std::string l = "[";
+          for (std::size_t i = 0; i < v.size(); ++i) l += (i ? ", " : "") + toml_float(v[i]);
+          return l + "]";
+        }
+      },
+      f.get);
+}
+}  // namespace
+
 std::string to_toml(const Scene& scene) {
   Scene s = scene;  // the getters take a mutable Scene
   std::string out =
-      "# mdem scene: every key, SI units in the comments (\"-\" = dimensionless).\n"
-      "# Axes: y vertical (the paper's x1, loading direction), x lateral (x2); compression "
-      "positive.\n";
+      "# mdem scene: every key, SI units in the comments (\"-\" = dimensionless), then what it is and\n"
+      "# the values it takes. Axes: y vertical (the paper's x1, loading direction), x lateral (x2);\n"
+      "# compression positive.\n";
   std::string_view section;
   for (const Field& f : kFields) {
     const std::string_view sec = f.key.substr(0, f.key.find('.'));
@@ -810,34 +721,55 @@ std::string to_toml(const Scene& scene) {
       for (const Section& x : kSections)
         if (x.name == sec) out += "\n[" + std::string(sec) + "]  # " + std::string(x.doc) + "\n";
     }
-    std::string line = std::string(f.key.substr(f.key.find('.') + 1)) + " = ";
-    std::visit(
-        [&](auto get) {
-          using T = std::remove_reference_t<decltype(get(s))>;
-          const T& v = get(s);
-          if constexpr (std::is_same_v<T, double>) {
-            line += toml_float(v);
-          } else if constexpr (std::is_same_v<T, std::int64_t>) {
-            line += std::to_string(v);
-          } else if constexpr (std::is_same_v<T, bool>) {
-            line += v ? "true" : "false";
-          } else if constexpr (std::is_same_v<T, std::string>) {
-            line += toml_string(v);
-          } else {
-            line += "[";
-            for (std::size_t i = 0; i < v.size(); ++i) line += (i ? ", " : "") + toml_float(v[i]);
-            line += "]";
-          }
-        },
-        f.get);
+    std::string line = std::string(f.key.substr(f.key.find('.') + 1)) + " = " + toml_value(f, s);
     if (line.size() < 40)
       line.resize(40, ' ');
     else
       line += ' ';
     line += "# ";
-    if (!f.unit.empty()) line += std::string(f.unit) + (f.doc.empty() ? "" : ", ");
-    line += std::string(f.doc) + "\n";
-    out += line;
+    if (!f.unit.empty()) line += std::string(f.unit) + ", ";
+    line += std::string(f.doc);
+    if (const std::string r = f.range.text(); !r.empty()) line += "; " + r;
+    out += line + "\n";
+  }
+  return out;
+}
+
+std::vector<ParameterInfo> scene_parameters() {
+  Scene d;
+  std::vector<ParameterInfo> out;
+  for (const Field& f : kFields)
+    out.push_back({std::string(f.key), std::string(f.unit), std::string(f.literal), toml_value(f, d),
+                   f.range.text(), std::string(f.doc)});
+  return out;
+}
+
+std::string scene_parameters_markdown() {
+  std::string out =
+      "# Scene parameters\n\n"
+      "Every key of a scene file, with its unit, its default (the paper's alpha = 5 biaxial test, Table 1), the\n"
+      "values it takes and what it is. Generated from the parameter table (`scene/include/mdem/scene_table.hpp`)\n"
+      "by `mdem params`; a test checks that this file is its output. Units: SI, `-` dimensionless, d50 the mean\n"
+      "disc diameter. Rules that tie keys together (fractions one per radius, the stages within the final\n"
+      "strain, step_relax's step dividing them, ...) are checked too and their errors name the key.\n";
+  Scene d;
+  std::string_view section;
+  auto cell = [](std::string t) {
+    std::string c;
+    for (char ch : t) c += ch == '|' ? std::string("\\|") : std::string(1, ch);
+    return c;
+  };
+  for (const Field& f : kFields) {
+    const std::string_view sec = f.key.substr(0, f.key.find('.'));
+    if (sec != section) {
+      section = sec;
+      for (const Section& x : kSections)
+        if (x.name == sec) out += "\n## [" + std::string(sec) + "]: " + std::string(x.doc) + "\n\n";
+      out += "| key | default | unit | range | what |\n|---|---|---|---|---|\n";
+    }
+    const std::string r = f.range.text();
+    out += "| `" + std::string(f.key) + "` | `" + cell(toml_value(f, d)) + "` | " + std::string(f.unit) + " | " +
+           (r.empty() ? "" : "`" + cell(r) + "`") + " | " + cell(std::string(f.doc)) + " |\n";
   }
   return out;
 }
