@@ -63,8 +63,9 @@ void BM_pair_forces_variant(benchmark::State& state) {
   const ContactParams law = scene_law(scene);
   const LawVariant v = general ? LawVariant::full : variant_for(law);
   ContactList cl = prep->contacts;
+  const double dt = table1_system(0.0, Kernel::fast).dt;
   for (auto _ : state) {
-    pair_forces(law, v, prep->particles, cl, 0, cl.size(), 1.0e-5, Kernel::fast);
+    pair_forces(law, v, prep->particles, cl, 0, cl.size(), dt, Kernel::fast);
     benchmark::DoNotOptimize(cl.fx.data());
     benchmark::ClobberMemory();
   }

@@ -1,5 +1,8 @@
 #include "packing.hpp"
 
+#include "mdem/biaxial/laws.hpp"
+#include "mdem/scene.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -14,29 +17,16 @@
 
 namespace mdem::bench {
 
-ContactParams table1_law(double alpha) {
-  ContactParams c;
-  c.kn = 1.0e8;             // N/m
-  c.ks = 1.0e7;             // N/m
-  c.kr = 7.0e2;             // N m/rad
-  c.damping_ratio = 0.05;   // -
-  c.eta_r = 1.0e-2;         // N m s/rad
-  c.mu = 0.49;              // -
-  c.cohesion = 0.0;         // N
-  c.alpha = alpha;          // -
-  c.moment_cohesion = 0.0;  // N m
-  return c;
-}
+const double packing_density = Scene{}.specimen.density;
+
+ContactParams table1_law(double alpha) { return mdem::table1_law(alpha); }
 
 SystemParams table1_system(double alpha, Kernel kernel) {
-  SystemParams s;
+  SystemParams s = scene_system(Scene{}).params;  // dt, skin, reordering: the default scene's
   s.specimen = table1_law(alpha);
   s.boundary = table1_law(alpha);  // no membranes here: every pair is a specimen pair
-  s.dt = 1.0e-5;                   // s
-  s.skin = 1.0e-3;                 // m
   s.local_damping = 0.0;
   s.kernel = kernel;
-  s.reorder = true;
   return s;
 }
 

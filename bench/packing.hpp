@@ -18,12 +18,15 @@
 
 namespace mdem::bench {
 
-inline constexpr double packing_density = 2600.0;  // kg/m^3: disc mass rho pi r^2 (1 m)
+/// kg/m^3: disc mass rho pi r^2 (1 m); Table 1's (the default scene's specimen.density).
+extern const double packing_density;
 
-/// Table 1 of the spec: k_n 1e8 N/m, k_s 1e7 N/m, k_r 700 N m/rad, zeta 0.05, eta_r 1e-2 N m s/rad,
-/// mu 0.49, with the rolling-resistance coefficient alpha (-) given.
+/// Table 1 of the spec (mdem::table1_law: the default scene's contact law; k_n 1e8 N/m, k_s 1e7
+/// N/m, k_r 700 N m/rad, zeta 0.05, eta_r 1e-2 N m s/rad, mu 0.49), with the rolling-resistance
+/// coefficient alpha (-) given.
 ContactParams table1_law(double alpha);
-/// The same law for specimen and boundary pairs, dt 1e-5 s, skin 1e-3 m, the given kernel.
+/// The same law for specimen and boundary pairs, the default scene's dt (1e-5 s), skin (1e-3 m) and
+/// reordering, the given kernel.
 SystemParams table1_system(double alpha, Kernel kernel);
 
 /// $MDEM_PACKING if set, else bench/data/packing.data in the source tree.

@@ -13,24 +13,24 @@
 #include <tuple>
 #include <vector>
 
-#include "mdem/biaxial/pair_classes.hpp"
+#include "mdem/biaxial/laws.hpp"
+#include "mdem/scene.hpp"
 #include "mdem/health.hpp"
 #include "mdem/system.hpp"
 
 namespace mdem::test {
 
-/// Table 1 contact parameters, with rolling resistance alpha.
-inline ContactParams table1(double alpha) {
-  ContactParams c;
-  c.kn = 1.0e8;    // N/m
-  c.ks = 1.0e7;    // N/m
-  c.kr = 7.0e2;    // N m/rad
-  c.damping_ratio = 0.05;
-  c.eta_r = 1.0e-2;  // N m s/rad
-  c.mu = 0.49;
-  c.alpha = alpha;
-  return c;
+/// The paper's Table 1: the default scene, the one source of the fixtures' parameters.
+inline const Scene& table1_scene() {
+  static const Scene s;
+  return s;
 }
+
+/// Table 1 contact parameters, with rolling resistance alpha.
+inline ContactParams table1(double alpha) { return table1_law(alpha); }
+
+/// A System with the default scene's time step, skin, kernel, reordering and pair classes, no discs.
+inline System table1_system() { return scene_system(table1_scene()); }
 
 struct BoxSpec {
   int nx = 20, ny = 20;               // discs per row, rows
@@ -53,7 +53,8 @@ struct BoxSpec {
 /// walls (or only floor and lid) touches the outermost discs; the walls touch every group. A
 /// moving lid squeezes the packing out sideways: contacts then open, close and slide all the time.
 inline System make_box(const BoxSpec& b) {
-  System s;
+  System s = table1_system();
+  const Scene& t1 = table1_scene();
   std::mt19937_64 rng(b.seed);
   std::uniform_real_distribution<double> ur(b.r_max - b.spread, b.r_max), uv(-b.v_rand, b.v_rand),
       uw(-b.w_rand, b.w_rand);
@@ -66,19 +67,19 @@ inline System make_box(const BoxSpec& b) {
       const double y = b.r_max - 0.5 * b.squeeze + j * row;  // overlaps floor and lid by squeeze/2
       std::uint32_t id;
       if (j == b.chain_row) {
-        id = s.particles.add(x, y, 0.5 * spacing, 2600.0, Group::membrane_left, i);
+        id = s.particles.add(x, y, 0.5 * spacing, t1.membrane.density, Group::membrane_left, i);
         chain.ids.push_back(id);
       } else {
-        id = s.particles.add(x, y, ur(rng), 2600.0);
+        id = s.particles.add(x, y, ur(rng), t1.specimen.density);
       }
       s.particles.vx[id] = uv(rng);
       s.particles.vy[id] = uv(rng);
       s.particles.omega[id] = uw(rng);
     }
   const double w = (b.nx + 0.5) * spacing, h = 2.0 * b.r_max - b.squeeze + (b.ny - 1) * row;
-  const ContactParams wall_law = [] {
+  const ContactParams wall_law = [&] {
     ContactParams c = table1(0.0);
-    c.mu = 0.36;
+    c.mu = t1.wall.mu;
     return c;
   }();
   auto wall = [&](double px, double py, double nx, double ny) {
@@ -100,15 +101,13 @@ inline System make_box(const BoxSpec& b) {
   }
   if (!chain.ids.empty()) {
     chain.reset_rest_lengths(s.particles);
-    chain.k_link = 1.0e6;
+    chain.k_link = 1.0e6;  // softer than Table 1's: the links stretch visibly
+    chain.damping_ratio = t1.membrane.damping_ratio;
+    chain.local_damping = t1.membrane.local_damping;
     s.membranes.push_back(chain);
   }
   s.params.specimen = table1(b.alpha);
-  s.params.boundary = table1(0.0);
-  s.params.boundary.mu = 0.0;
-  s.params.pairs = biaxial_pair_classes();  // the chain row: boundary pairs, links excluded
-  s.params.dt = 1.0e-5;
-  s.params.skin = 1.0e-3;
+  s.params.boundary = smooth_law(t1);  // the chain row: boundary pairs, links excluded
   return s;
 }
 
@@ -118,14 +117,14 @@ inline System make_box(const BoxSpec& b) {
 // S_p = 2 a k_n delta (e_x e_x + e_y e_y) = s k_n delta I; over n^2 discs in V = (n s)^2 the
 // stress is k_n delta/s I, isotropic, compression positive.
 inline System square_lattice(int n, double r, double delta) {
-  System s;
+  System s = table1_system();
   const double sp = 2.0 * r - delta;
   for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) s.particles.add(0.01 + i * sp, 0.02 + j * sp, r, 2600.0);
+    for (int i = 0; i < n; ++i) s.particles.add(0.01 + i * sp, 0.02 + j * sp, r, table1_scene().specimen.density);
   const double d = r - delta;  // centre to wall
   const double x0 = 0.01 - d, x1 = 0.01 + (n - 1) * sp + d, y0 = 0.02 - d, y1 = 0.02 + (n - 1) * sp + d;
   ContactParams wl = table1(0.0);
-  wl.mu = 0.36;
+  wl.mu = table1_scene().wall.mu;
   for (const auto& w : {Wall{0, y0, 0, 1}, Wall{0, y1, 0, -1}, Wall{x0, 0, 1, 0}, Wall{x1, 0, -1, 0}}) {
     WallSpec ws;
     ws.wall = w;

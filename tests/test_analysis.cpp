@@ -178,6 +178,7 @@ TEST(BandDetection, FindsAKnownBandAndIgnoresAConjugateOne) {
     const SyntheticBand s = synthetic(c.angle, c.offset, c.fwhm, c.conjugate, 7);
     analysis::BandSearch q;
     q.d50 = s.d50;
+    q.window = Scene{}.analysis.search_window;
     const analysis::BandLine L = analysis::detect_band(s.x, s.y, s.g, q);
     SCOPED_TRACE(testing::Message() << "band at " << c.angle << " deg, offset " << c.offset);
     EXPECT_NEAR(L.angle, c.angle, 1.0);

@@ -18,6 +18,7 @@
 #include "app_support.hpp"
 #include "biaxial_run.hpp"
 #include "checkpoint.hpp"
+#include "mdem/biaxial/laws.hpp"
 #include "mdem/biaxial/specimen.hpp"
 #include "mdem/threading.hpp"
 #include "mdem/scene.hpp"
@@ -80,8 +81,9 @@ Table rows(const fs::path& f) {
 }  // namespace
 
 TEST(BiaxialGeneration, SameSeedSameSpecimenBitForBit) {
-  SpecimenSpec s;
+  SpecimenSpec s = specimen_spec(Scene{});
   s.count = 400;
+  s.initial_scale = 0.7;  // 400 discs at 0.75 x their radii do not fit this frame
   s.width = 0.15;
   s.height = 0.15 * 1.85 / 0.85 * 0.6;
   s.seed = 7;
@@ -227,7 +229,8 @@ TEST(Check, PrintsTheEffectiveSceneAndParamsTheTable) {
 }
 
 TEST(StateFile, RoundTripAndCorruptionIsRefused) {
-  System sys;
+  System sys = scene_system(Scene{});
+  sys.params.specimen = table1_law(0.0);
   sys.particles.add(0.0, 0.0, 0.005, 2600);
   sys.particles.add(0.0099, 0.0, 0.005, 2600);
   sys.step();

@@ -17,6 +17,7 @@
 #include "mdem/biaxial/specimen.hpp"
 #include "mdem/scene.hpp"
 #include "mdem/viz/state_io.hpp"
+#include "packing_support.hpp"
 
 using namespace mdem;
 using namespace mdem::test;
@@ -291,8 +292,9 @@ TEST(Resume, SignalWhilePreparingStopsAtOnce) {
 // A checkpoint restores a System exactly: the original and the restored one, run on side by
 // side, stay identical bit for bit through rebuilds and reorders, diagnostic sums included.
 TEST(Checkpoint, RestoresASystemExactly) {
-  System a;
-  SpecimenSpec s;
+  System a = table1_system();
+  a.params.specimen = table1_law(0.0);
+  SpecimenSpec s = specimen_spec(table1_scene());
   s.count = 150;
   s.width = 0.15;
   s.height = 0.15;

@@ -14,6 +14,7 @@
 #include <random>
 #include <vector>
 
+#include "mdem/biaxial/laws.hpp"
 #include "mdem/boundaries.hpp"
 #include "mdem/contact_law.hpp"
 #include "mdem/particles.hpp"
@@ -35,6 +36,8 @@ MembraneChain ring(Particles& p, int n, double radius, double cx, double cy, dou
   }
   m.closed = true;
   m.inside = -1;  // CCW ring: the inside is to the left of the chain direction
+  m.k_link = Scene{}.membrane.k_link;  // Table 1's links
+  m.damping_ratio = Scene{}.membrane.damping_ratio;
   m.reset_rest_lengths(p);
   return m;
 }
@@ -95,6 +98,8 @@ TEST(MembranePressure, StraightChainCarriesPressureTimesLength) {
   for (int k = 0; k < n; ++k) m.ids.push_back(p.add(-0.05, 0.01 + k * s, 8e-3, 2600.0, Group::membrane_left, k));
   m.inside = +1;
   m.pressure = p0;
+  m.k_link = Scene{}.membrane.k_link;
+  m.damping_ratio = Scene{}.membrane.damping_ratio;
   m.reset_rest_lengths(p);
   p.clear_forces();
   m.apply(p);
@@ -221,7 +226,7 @@ TEST(PolygonArea, KnownPolygons) {
 // disc-wall contacts
 
 TEST(WallContacts, HistoryCarriedOverRebuildAndPermute) {
-  ContactParams law;
+  ContactParams law = table1_law(0.0);
   law.mu = 10.0;  // stick: the history only grows
   law.damping_ratio = 0.0;
   std::vector<WallSpec> walls(2);
@@ -308,7 +313,7 @@ TEST(WallContacts, HistoryCarriedOverRebuildAndPermute) {
 }
 
 TEST(WallContacts, WallLoadIsTheSumOfNormalForces) {
-  ContactParams law;  // Table 1, zeta = 0.05, mu_w below
+  ContactParams law = table1_law(0.0);  // Table 1, zeta = 0.05, mu_w below
   law.mu = 0.36;
   std::vector<WallSpec> walls(2);
   walls[0].wall = Wall{0.0, 0.0, 0.0, 1.0};  // floor

@@ -14,6 +14,7 @@
 #include <random>
 #include <vector>
 
+#include "mdem/biaxial/laws.hpp"
 #include "mdem/boundaries.hpp"
 #include "mdem/contact_law.hpp"
 #include "mdem/integrate.hpp"
@@ -109,7 +110,7 @@ Collision collide(const ContactParams& law, double r, double rho, double v0, dou
 }
 
 TEST(ContactLawNormal, RestitutionOfClippedSpringDashpot) {
-  ContactParams law;
+  ContactParams law = table1_law(0.0);
   law.kn = 1.0e8;
   law.ks = 1.0e7;
   law.damping_ratio = 0.05;
@@ -147,7 +148,7 @@ TEST(ContactLawNormal, RestitutionOfClippedSpringDashpot) {
 }
 
 TEST(ContactLawNormal, UndampedCollisionIsElastic) {
-  ContactParams law = no_damping(ContactParams{});
+  ContactParams law = no_damping(table1_law(0.0));
   law.mu = 0.0;
   const double r = 5.0e-3, rho = 2600.0, v0 = 0.1;
   // zeta = 0: e = 1 and t = pi/w0. Leapfrog is symplectic and the force is continuous at
@@ -161,7 +162,7 @@ TEST(ContactLawNormal, UndampedCollisionIsElastic) {
 }
 
 TEST(ContactLawNormal, StaticOverlapGivesSpringForce) {
-  const ContactParams law;  // Table 1 defaults, damping on: it must not act at rest
+  const ContactParams law = table1_law(0.0);  // Table 1 defaults, damping on: it must not act at rest
   const double r_i = 4.0e-3, r_j = 6.0e-3, m = 0.1;
   for (const double delta : {1.0e-9, 3.0e-7, 1.3e-5, 2.0e-4}) {
     const double d = r_i + r_j - delta;
@@ -180,7 +181,7 @@ TEST(ContactLawNormal, StaticOverlapGivesSpringForce) {
 }
 
 TEST(ContactLawNormal, OpenContactCarriesNothingAndForgets) {
-  ContactParams law;
+  ContactParams law = table1_law(0.0);
   law.alpha = 1.0;
   const double r = 5.0e-3;
   ContactHistory h{3.0e-6, 2.0e-3};
@@ -203,7 +204,7 @@ TEST(ContactLawNormal, OpenContactCarriesNothingAndForgets) {
 }
 
 TEST(ContactLawNormal, NoTensionEvenWithLargeDashpot) {
-  ContactParams law;
+  ContactParams law = table1_law(0.0);
   law.damping_ratio = 5.0;  // heavily overdamped: c_n v_n easily exceeds k_n delta
   const double r = 5.0e-3, m_eff = 0.1, delta = 1.0e-5;
   const double cn = 2.0 * law.damping_ratio * std::sqrt(m_eff * law.kn);
@@ -285,14 +286,14 @@ void run_stick_slip(const ContactParams& law, double delta) {
 }
 
 TEST(ContactLawShear, StickSlipAndElasticUnloading) {
-  ContactParams law = no_damping(ContactParams{});
+  ContactParams law = no_damping(table1_law(0.0));
   law.mu = 0.49;
   run_stick_slip(law, 1.0e-5);  // L = 490 N
   run_stick_slip(law, 3.0e-6);  // L = 147 N
 }
 
 TEST(ContactLawShear, CohesionRaisesTheLimit) {
-  ContactParams law = no_damping(ContactParams{});
+  ContactParams law = no_damping(table1_law(0.0));
   law.mu = 0.3;
   law.cohesion = 200.0;  // N
   run_stick_slip(law, 1.0e-5);  // L = 300 + 200 N
@@ -301,7 +302,7 @@ TEST(ContactLawShear, CohesionRaisesTheLimit) {
 }
 
 TEST(ContactLawShear, DashpotOnlyWhileSticking) {
-  ContactParams law;  // zeta = 0.05
+  ContactParams law = table1_law(0.0);  // zeta = 0.05
   law.mu = 0.5;
   const double r = 5.0e-3, m_eff = 0.1, delta = 1.0e-5, dt = 1.0e-5;
   const double cs = 2.0 * law.damping_ratio * std::sqrt(m_eff * law.ks);
@@ -366,7 +367,7 @@ TEST(ContactLawRolling, SpringCapAndElasticUnloadingForEveryLever) {
                                    {RollingLever::fixed, length}}};
   for (const double m_c : {0.0, 0.02}) {
     for (const Case& cs : cases) {
-      ContactParams law = no_damping(ContactParams{});
+      ContactParams law = no_damping(table1_law(0.0));
       law.mu = 0.0;  // the shear spring plays no part (rotation of i also makes v_t != 0)
       law.alpha = 1.0;
       law.moment_cohesion = m_c;
@@ -409,7 +410,7 @@ TEST(ContactLawRolling, SpringCapAndElasticUnloadingForEveryLever) {
 }
 
 TEST(ContactLawRolling, AlphaZeroGivesNoMomentAtAll) {
-  ContactParams law;  // Table 1: alpha = 0, eta_r = 1e-2, k_r = 700
+  ContactParams law = table1_law(0.0);  // Table 1: alpha = 0, eta_r = 1e-2, k_r = 700
   ASSERT_EQ(law.alpha, 0.0);
   ASSERT_EQ(variant_for(law), LawVariant::no_rolling);
   const double r = 5.0e-3;
@@ -431,7 +432,7 @@ TEST(ContactLawRolling, AlphaZeroGivesNoMomentAtAll) {
 }
 
 TEST(ContactLawRolling, DashpotOnlyBelowTheCap) {
-  ContactParams law;
+  ContactParams law = table1_law(0.0);
   law.alpha = 1.0;
   law.mu = 0.0;
   const double r = 5.0e-3, delta = 1.0e-5, dt = 1.0e-5;
@@ -452,7 +453,7 @@ TEST(ContactLawRolling, DashpotOnlyBelowTheCap) {
 // kinematics: rigid motions do not load the shear spring
 
 TEST(ContactLawKinematics, RigidRotationOfTouchingPairHasNoSlip) {
-  ContactParams law = no_damping(ContactParams{});
+  ContactParams law = no_damping(table1_law(0.0));
   law.alpha = 1.0;
   law.mu = 1.0e6;  // no slider: any spurious slip would accumulate in u_s
   const double r_i = 5.0e-3, r_j = 4.0e-3, delta = 2.0e-5, m = 0.1;
@@ -497,7 +498,7 @@ TEST(ContactLawKinematics, RigidRotationOfTouchingPairHasNoSlip) {
 }
 
 TEST(ContactLawKinematics, RollingWithoutSlipOnFixedDisc) {
-  ContactParams law = no_damping(ContactParams{});
+  ContactParams law = no_damping(table1_law(0.0));
   law.alpha = 5.0;  // rolling resistance on: pure rolling loads the rolling spring, not shear
   law.mu = 1.0e6;
   const double r_i = 6.0e-3, r_j = 4.0e-3, delta = 1.0e-5, m = 0.1, dt = 1.0e-5;
@@ -536,7 +537,7 @@ struct PairState {
 };
 
 TEST(ContactLawEnergy, ForcesAndTorquesAreMinusEnergyGradient) {
-  ContactParams law = no_damping(ContactParams{});
+  ContactParams law = no_damping(table1_law(0.0));
   law.mu = 1.0e6;    // stick: the springs are conservative
   law.alpha = 1.0e6;
   const double r_i = 5.0e-3, r_j = 4.0e-3, m = 0.1;
@@ -606,12 +607,12 @@ bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == s
 TEST(ContactLawVariants, PickedVariantIsBitIdenticalToFullLaw) {
   struct Case {
     LawVariant expect;
-    ContactParams law;
+    ContactParams law = table1_law(0.0);
   };
   std::vector<Case> cases;
   for (int code = 0; code < 8; ++code) {
     const bool rolling = code & 4, cohesion = code & 2, damping = code & 1;
-    ContactParams p;
+    ContactParams p = table1_law(0.0);
     p.mu = 0.4;
     p.alpha = rolling ? 1.5 : 0.0;
     p.cohesion = cohesion ? 50.0 : 0.0;
@@ -623,7 +624,7 @@ TEST(ContactLawVariants, PickedVariantIsBitIdenticalToFullLaw) {
   // the other ways to reach a variant: rolling by M_c alone, damping by one dashpot alone, and
   // no friction (mu = c = 0, no rolling)
   {
-    ContactParams p;
+    ContactParams p = table1_law(0.0);
     p.alpha = 0.0;
     p.moment_cohesion = 0.02;
     p.damping_ratio = 0.0;
@@ -696,7 +697,7 @@ TEST(ContactLawVariants, PickedVariantIsBitIdenticalToFullLaw) {
 // walls and geometry front ends
 
 TEST(ContactLawWall, DiscOnWallSpringForceAndFrictionLimit) {
-  ContactParams wl = no_damping(ContactParams{});
+  ContactParams wl = no_damping(table1_law(0.0));
   wl.mu = 0.36;  // mu_w
   const double r = 5.0e-3, rho = 2600.0, delta = 1.2e-5, dt = 1.0e-5;
   // a floor y = 0.01 with normal +y and a wall tilted by 30 degrees
@@ -775,7 +776,7 @@ TEST(ContactLawGeometry, PrescribedDiscActsLikeWall) {
   const ContactGeometry g0 = disc_disc_geometry(0.0, 0.0, 0.0, 0.0, 0.0, 5e-3, 0.0, 9.99e-3, 0.0,
                                                 -0.1, 0.0, 0.0, 5e-3, 0.0, RollingLever::mean_radius);
   EXPECT_EQ(g0.m_eff, 0.0);
-  const ContactParams law;
+  const ContactParams law = table1_law(0.0);
   ContactHistory h;
   const ContactResult c = contact_law(law, g, h, 1e-5);
   const double cn = 2.0 * law.damping_ratio * std::sqrt(0.2 * law.kn);

@@ -327,7 +327,7 @@ TEST(IntegrateCriticalStep, MatchesTheDocumentedFormula) {
   // eta_r + c_s r^2 over I).
   auto root = [](double l_k, double l_c) { return (std::sqrt(l_c * l_c + 4.0 * l_k) - l_c) / l_k; };
   for (const bool damped : {false, true}) {
-    ContactParams c;  // Table 1
+    ContactParams c = table1_law(0.0);  // Table 1
     if (!damped) no_damping(c);
     const double r = 4e-3, m = disc_mass(r, 2600.0), inertia = 0.5 * m * r * r;
     const double cn = 2.0 * c.damping_ratio * std::sqrt(0.5 * m * c.kn);
@@ -352,7 +352,7 @@ TEST(IntegrateCriticalStep, MatchesTheDocumentedFormula) {
   // 2.5563e-5 s, rotation with rolling 2 sqrt(I/(8 (700 + 160))) = 2.4655e-5 s. With them (zeta =
   // 0.05, eta_r = 1e-2 N m s/rad): translation 2.3134e-5 s, rotation with rolling 1.4802e-5 s (the
   // rolling dashpot: a damping ratio of 0.26 for a pair of 4 mm discs), 1.48 x the paper's 1e-5 s.
-  ContactParams c;
+  ContactParams c = table1_law(0.0);
   const double r = 4e-3, m = disc_mass(r, 2600.0), inertia = 0.5 * m * r * r;
   EXPECT_NEAR(critical_time_step(c, m, inertia, r, true, 4), 1.4802e-5, 0.0001e-5);
   EXPECT_NEAR(critical_time_step(c, m, inertia, r, false, 4), 2.3134e-5, 0.0001e-5);
@@ -373,7 +373,7 @@ TEST(IntegrateCriticalStep, MatchesTheDocumentedFormula) {
 }
 
 TEST(IntegrateCriticalStep, SetOfDiscsTakesTheWorstDisc) {
-  const ContactParams c;
+  const ContactParams c = table1_law(0.0);
   Particles p;
   for (const double r : {6e-3, 4e-3, 5e-3}) p.add(0.0, 0.0, r, 2600.0);
   const double m4 = disc_mass(4e-3, 2600.0);
@@ -399,7 +399,7 @@ TEST(IntegrateCriticalStep, SetOfDiscsTakesTheWorstDisc) {
 // A = u0/(w sqrt(1 - (w dt/2)^2)) while w dt < 2, and growth by |lambda| > 1 per step beyond.
 double oscillator_amplitude(double dt_factor, int steps, double& amplitude_bound) {
   const Threads one(1);
-  ContactParams law;
+  ContactParams law = table1_law(0.0);
   law.damping_ratio = 0.0;
   law.eta_r = 0.0;
   const double r = 5e-3, rho = 2600.0, m = disc_mass(r, rho);

@@ -98,7 +98,7 @@ struct PackSpec {
   std::uint64_t seed = 1;
 };
 System compacted_packing(const PackSpec& ps, const std::function<void(const System&)>& after_forces = {}) {
-  SpecimenSpec sp;
+  SpecimenSpec sp = specimen_spec(test::table1_scene());
   sp.count = ps.count;
   sp.radii = ps.radii;
   sp.fractions = ps.fractions;
@@ -111,7 +111,7 @@ System compacted_packing(const PackSpec& ps, const std::function<void(const Syst
   sp.width = std::sqrt(area / ps.solid / ps.aspect);
   sp.height = ps.aspect * sp.width;
   const DiscSet d = random_discs(sp);
-  System s;
+  System s = test::table1_system();
   for (std::size_t k = 0; k < d.r.size(); ++k) s.particles.add(d.x[k], d.y[k], d.r[k], 2600.0);
   ContactParams prep = table1(0.0);
   prep.mu = 0.0;
@@ -178,7 +178,7 @@ TEST(StabilityHealth, CoincidentCentresGiveNonFiniteForcesThatAreNamed) {
   // Two discs created at the same centre have no contact normal (0/0): the kernel does not guard
   // against it (a particle file with coincident centres is refused on reading). The health check
   // names the disc after the force pass that produced the NaN, before the integrator spreads it.
-  System s;
+  System s = test::table1_system();
   s.particles.add(0.0, 0.0, 5e-3, 2600.0);
   s.particles.add(0.05, 0.0, 5e-3, 2600.0);
   s.particles.add(0.05, 0.0, 5e-3, 2600.0);
@@ -386,7 +386,7 @@ struct Impact {
 Impact head_on(double v0, double dt, const ContactParams& law) {
   const Threads one(1);
   const double r = 5e-3;
-  System s;
+  System s = test::table1_system();
   s.particles.add(0.0, 0.0, r, 2600.0);
   s.particles.add(2.0 * r + 20.37 * v0 * dt, 0.0, r, 2600.0);  // the same phase at any dt
   s.particles.vx[0] = 0.5 * v0;
@@ -595,7 +595,7 @@ struct RollRun {
 RollRun roll_pair(const ContactParams& law, double dt, int steps, double w0) {
   const Threads one(1);
   const double r = 4e-3;
-  System s;
+  System s = test::table1_system();
   s.particles.add(0.0, 0.0, r, 2600.0);
   s.particles.add(2.0 * r - 1e-5, 0.0, r, 2600.0);
   for (std::size_t k = 0; k < 2; ++k) s.particles.inv_mass[k] = 0.0;
@@ -767,7 +767,7 @@ TEST(StabilityEquilibrium, ColumnPressedByAPlatenCarriesTheAnalyticLoadToRoundOf
   const Threads one(1);
   const int n = 12;
   const double radii[3] = {4e-3, 5e-3, 6e-3}, x0 = 0.05, delta = 1e-5;
-  System s;
+  System s = test::table1_system();
   double y = 0.0;
   for (int k = 0; k < n; ++k) {
     const double r = radii[k % 3];
@@ -882,7 +882,7 @@ TEST(StabilityMembrane, InflatedRingStretchesToTheAnalyticEquilibrium) {
   const double rc = 8e-3, s0 = 2.0 * rc, k = 1e7;
   const double r0 = s0 / (2.0 * std::sin(pi / n));
   const double p_c = 2.0 * k * std::tan(pi / n), p = 0.5 * p_c;
-  System s;
+  System s = test::table1_system();
   MembraneChain ring;
   for (int q = 0; q < n; ++q) {
     const double a = 2.0 * pi * q / n;
@@ -892,6 +892,8 @@ TEST(StabilityMembrane, InflatedRingStretchesToTheAnalyticEquilibrium) {
   ring.closed = true;
   ring.inside = +1;  // counter-clockwise ring, chord rotated by -90 degrees: outwards
   ring.k_link = k;
+  ring.damping_ratio = test::table1_scene().membrane.damping_ratio;
+  ring.local_damping = test::table1_scene().membrane.local_damping;
   ring.pressure = p;
   ring.reset_rest_lengths(s.particles);
   s.membranes.push_back(ring);
@@ -938,7 +940,7 @@ TEST(StabilityMembrane, BarrellingSpecimenKeepsEveryDiscInsideAndTheLinksFinite)
   ps.count = 150;
   ps.aspect = 2.0;
   System s = compacted_packing(ps);
-  attach_membranes(s, MembraneSpec{});
+  attach_membranes(s, membrane_spec(test::table1_scene()));
   ContactParams law = table1(0.0);
   set_law(s, law, 0.36);
   s.params.local_damping = 0.0;
@@ -1004,7 +1006,7 @@ TEST(StabilityOverlap, DiscsCreatedTwentyPercentOverlappingFlyApartWithinTheEner
   const double r = 5e-3, spacing = 8e-3, delta = 2.0 * r - spacing;
   double gain[2] = {0.0, 0.0};  // (K_end - E0)/E0 undamped at 0.9 and 0.1
   for (const auto& [damped, f] : {std::pair{false, 0.9}, std::pair{true, 0.9}, std::pair{false, 0.1}}) {
-    System s;
+    System s = test::table1_system();
     for (int q = -3; q <= 3; ++q)
       for (int t = -3; t <= 3; ++t) {
         if (std::abs(q) > 3 || std::abs(t) > 3 || std::abs(q + t) > 3) continue;

@@ -270,7 +270,7 @@ TEST(StressPair, ShearedPairNonSymmetricAndCoupleSigns) {
   // theta_r: N = k_n delta, T = -k_s u_s (on j along t = +y), M = -k_r theta_r (on i).
   // sigma = (1/V) l n (x) (N n + T t) = (1/V) [[l N, l T], [0, 0]]: the shear shows up in
   // sigma_xy only, sigma_yx = 0; couple m = (1/V) l n (-M) = (l k_r theta_r/V, 0).
-  System s;
+  System s = test::table1_system();
   const double r = 5e-3, delta = 1e-5, l = 2 * r - delta;
   s.particles.add(0.0, 0.0, r, 2600.0);
   s.particles.add(l, 0.0, r, 2600.0);
@@ -329,7 +329,7 @@ TEST(AssemblyStats, SquareLatticeIsIsotropicAndAColumnIsAllVertical) {
     EXPECT_NEAR(st.solid_fraction, std::numbers::pi / 4.0, 0.01);  // a square lattice: pi/4 to O(delta/r, 1/n)
   }
   {
-    System s;  // a vertical column of 5 touching discs, no walls
+    System s = test::table1_system();  // a vertical column of 5 touching discs, no walls
     const int n = 5;
     for (int k = 0; k < n; ++k) s.particles.add(0.1, 0.1 + k * (2 * r - delta), r, 2600.0);
     s.params.specimen = test::table1(0.0);

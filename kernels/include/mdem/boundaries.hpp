@@ -47,8 +47,9 @@ struct WallContacts {
 struct MembraneChain {
   std::vector<std::uint32_t> ids;  // chain order
   std::vector<double> rest;        // m, rest length of link k (between ids[k] and ids[k+1])
-  double k_link = 1.0e7;           // N/m, link stiffness
-  double damping_ratio = 0.05;     // -, link dashpot as a fraction of critical
+  // no defaults for the link law and the pressure: membrane.* of the scene (attach_membranes)
+  double k_link = 0.0;             // N/m, link stiffness
+  double damping_ratio = 0.0;      // -, link dashpot as a fraction of critical
   double pressure = 0.0;           // Pa, follower pressure
   int inside = +1;                 // +1: the inside is to the right of the chain direction (R = -90
                                    // deg; a left membrane running bottom -> top), -1: to the left
@@ -59,7 +60,7 @@ struct MembraneChain {
                                    // never stores compression (a membrane wrinkles rather than
                                    // carrying axial load); false: linear in tension and compression
   int wall_first = -1, wall_last = -1;  // walls whose vertical motion the end discs follow (-1: free)
-  double local_damping = 0.7;      // -, Cundall local damping of the chain discs' motion: the chain
+  double local_damping = 0.0;      // -, Cundall local damping of the chain discs' motion: the chain
                                    // is a boundary device, not material; without it its discs rock
                                    // for a long time in the grooves of the specimen surface
   double surface_offset = 0.0;     // m, inward distance from the chain's centre line to the

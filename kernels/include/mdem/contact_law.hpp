@@ -31,13 +31,16 @@ enum class RollingLever : std::uint8_t {
                      // a constant, like mu)
 };
 
+/// No defaults here: a law takes its values from the scene (mdem/biaxial/laws.hpp: specimen_law,
+/// from the parameter table mdem/scene_table.hpp), tests and benchmarks from table1_law(alpha).
+/// Value-initialised, every element is off.
 struct ContactParams {
-  double kn = 1.0e8;               // N/m, normal spring stiffness
-  double ks = 1.0e7;               // N/m, shear spring stiffness
-  double kr = 7.0e2;               // N m/rad, rolling spring stiffness
-  double damping_ratio = 0.05;     // -, normal and shear dashpots as a fraction of critical
-  double eta_r = 1.0e-2;           // N m s/rad, rolling dashpot
-  double mu = 0.49;                // -, Coulomb friction coefficient
+  double kn = 0.0;                 // N/m, normal spring stiffness
+  double ks = 0.0;                 // N/m, shear spring stiffness
+  double kr = 0.0;                 // N m/rad, rolling spring stiffness
+  double damping_ratio = 0.0;      // -, normal and shear dashpots as a fraction of critical
+  double eta_r = 0.0;              // N m s/rad, rolling dashpot
+  double mu = 0.0;                 // -, Coulomb friction coefficient
   double cohesion = 0.0;           // N, shear cohesion c
   double alpha = 0.0;              // -, rolling-resistance coefficient (0: free rolling)
   double moment_cohesion = 0.0;    // N m, rolling cohesive moment M_c

@@ -15,15 +15,17 @@
 
 namespace mdem {
 
+/// No defaults here: the values come from the scene (mdem/biaxial/laws.hpp: scene_system, from the
+/// parameter table mdem/scene_table.hpp); value-initialised, nothing moves (dt = 0).
 struct SystemParams {
-  ContactParams specimen;        // law of the specimen pairs (e.g. two inner discs)
-  ContactParams boundary;        // law of the boundary pairs (e.g. a membrane disc and any other)
-  PairClasses pairs;             // which law each pair obeys (default: every pair the specimen's)
-  double dt = 1.0e-5;            // s
-  double skin = 1.0e-3;          // m, candidate-pair skin
-  double local_damping = 0.0;    // -, Cundall local damping (preparation only; 0 = off)
-  Kernel kernel = Kernel::fast;  // contact-wise kernel
-  bool reorder = true;           // sort the particle arrays into cell order at every rebuild
+  ContactParams specimen;                   // law of the specimen pairs (e.g. two inner discs)
+  ContactParams boundary;                   // law of the boundary pairs (e.g. a membrane disc and any other)
+  PairClasses pairs;                        // which law each pair obeys (value-initialised: every pair the specimen's)
+  double dt = 0.0;                          // s
+  double skin = 0.0;                        // m, candidate-pair skin (0: a rebuild every cycle)
+  double local_damping = 0.0;               // -, Cundall local damping (preparation only; 0 = off)
+  Kernel kernel = Kernel::reference;        // contact-wise kernel (run.kernel)
+  bool reorder = false;                     // sort the particle arrays into cell order at every rebuild
 };
 
 class System {

@@ -93,7 +93,7 @@ struct BandLine {
 
 struct BandSearch {
   double d50 = 0;                  // m, unit of the widths below
-  double window = 8.0;             // d50, width of the trial strips
+  double window = 0;               // d50, width of the trial strips (analysis.search_window)
   double min_inclination = 15.0;   // deg, range of band inclinations searched (both senses)
   double max_inclination = 75.0;   // deg
   double min_coverage = 0.6;       // -, a trial strip must hold this share of the longest strip's points

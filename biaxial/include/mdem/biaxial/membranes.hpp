@@ -8,13 +8,14 @@
 
 namespace mdem {
 
+/// No defaults here: membrane_spec(scene) fills it from the scene.
 struct MembraneSpec {
-  double radius = 0.008;        // m
-  double density = 2600.0;      // kg/m^3
-  double k_link = 1.0e7;        // N/m
-  double damping_ratio = 0.05;  // -
-  double pressure = 1.32e5;     // Pa
-  double local_damping = 0.7;   // -, of the chain discs
+  double radius = 0.0;         // m
+  double density = 0.0;        // kg/m^3
+  double k_link = 0.0;         // N/m
+  double damping_ratio = 0.0;  // -
+  double pressure = 0.0;       // Pa
+  double local_damping = 0.0;  // -, of the chain discs
 };
 
 /// The scene's membranes (membrane.*) at the confining pressure loading.confining_pressure.

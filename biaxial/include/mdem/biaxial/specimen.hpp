@@ -30,14 +30,15 @@ class Rng {
   std::uint64_t s_;
 };
 
+/// No defaults here: specimen_spec(scene) fills it from the scene.
 struct SpecimenSpec {
-  std::size_t count = 15840;                      // -, inner discs
-  std::vector<double> radii = {0.004, 0.005, 0.006};  // m
-  std::vector<double> fractions = {1, 1, 1};      // -, relative numbers of each radius
-  double density = 2600.0;                        // kg/m^3
-  std::uint64_t seed = 1;
-  double width = 0.85, height = 1.85;             // m, the frame
-  double initial_scale = 0.7;                     // -, radii at placement / nominal radii
+  std::size_t count = 0;              // -, inner discs
+  std::vector<double> radii;          // m
+  std::vector<double> fractions;      // -, relative numbers of each radius
+  double density = 0.0;               // kg/m^3
+  std::uint64_t seed = 0;
+  double width = 0.0, height = 0.0;   // m, the frame
+  double initial_scale = 0.0;         // -, radii at placement / nominal radii
 };
 
 struct DiscSet {
