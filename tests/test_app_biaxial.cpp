@@ -20,7 +20,6 @@
 #include "checkpoint.hpp"
 #include "mdem/biaxial/laws.hpp"
 #include "mdem/biaxial/specimen.hpp"
-#include "mdem/threading.hpp"
 #include "mdem/scene.hpp"
 #include "particle_file.hpp"
 #include "output.hpp"
@@ -172,13 +171,21 @@ std::pair<std::string, std::string> run_small(const fs::path& dir, int tag, cons
 }  // namespace
 
 TEST(BiaxialRun, OneAndTwoThreadsGiveBitIdenticalRuns) {
+  // the mdem binary with every loop threaded, even for this small specimen
+  // (MDEM_PARALLEL_THRESHOLD=0, mdem/threading.hpp), on 1 and 2 threads
   const fs::path dir = fresh_dir("threads");
-  const auto threshold = parallel_threshold;
-  parallel_threshold = 0;  // thread every loop, even for this small specimen
-  const auto one = run_small(dir, 0, "run.threads=1");
-  const auto two = run_small(dir, 1, "run.threads=2");
-  omp_set_num_threads(omp_get_num_procs());
-  parallel_threshold = threshold;
+  auto run = [&](int threads) {
+    const fs::path out = dir / ("out" + std::to_string(threads));
+    const Result r = run_mdem({"run", (source_dir() / "scenes" / "small_biaxial.toml").string(), "--out", out.string(),
+                               "--quiet", "--threads", std::to_string(threads), "--set", "output.record_every=200",
+                               "--set", "loading.cycles=3000", "--set", "run.cache=" + (dir / "cache").string()},
+                              dir, test::shell("MDEM_PARALLEL_THRESHOLD=0"));
+    EXPECT_EQ(r.code, 0) << r.err;
+    return std::pair{slurp(out / "history.csv"), slurp(out / "final.state")};
+  };
+  const auto one = run(1);
+  fs::remove_all(dir / "cache");  // the second prepares its own reference assembly too
+  const auto two = run(2);
   EXPECT_FALSE(one.first.empty());
   EXPECT_EQ(one.first, two.first);    // history.csv
   EXPECT_EQ(one.second, two.second);  // final.state

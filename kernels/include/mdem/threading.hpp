@@ -4,11 +4,16 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdlib>
 
 namespace mdem {
 
-/// Loop items (discs or contacts) below which a loop runs on one thread. Tests set it to 0 to
-/// thread small systems; nothing else should change it.
-inline std::ptrdiff_t parallel_threshold = 4096;
+/// Loop items (discs or contacts) below which a loop runs on one thread: 4096, or
+/// $MDEM_PARALLEL_THRESHOLD as the process starts (tests set 0 to thread small systems). A
+/// constant for the life of the process.
+inline const std::ptrdiff_t parallel_threshold = [] {
+  const char* v = std::getenv("MDEM_PARALLEL_THRESHOLD");
+  return v && *v ? static_cast<std::ptrdiff_t>(std::strtoll(v, nullptr, 10)) : std::ptrdiff_t{4096};
+}();
 
 }  // namespace mdem
