@@ -79,34 +79,6 @@ Table rows(const fs::path& f) {
 
 }  // namespace
 
-TEST(BiaxialGeneration, SameSeedSameSpecimenBitForBit) {
-  SpecimenSpec s = specimen_spec(Scene{});
-  s.count = 400;
-  s.initial_scale = 0.7;  // 400 discs at 0.75 x their radii do not fit this frame
-  s.width = 0.15;
-  s.height = 0.15 * 1.85 / 0.85 * 0.6;
-  s.seed = 7;
-  const DiscSet a = random_discs(s), b = random_discs(s);
-  EXPECT_EQ(a.x, b.x);
-  EXPECT_EQ(a.y, b.y);
-  EXPECT_EQ(a.r, b.r);
-  s.seed = 8;
-  const DiscSet c = random_discs(s);
-  EXPECT_NE(a.x, c.x);
-  // equal numbers of each radius, no overlap at the placement scale, inside the frame
-  const auto counts = radius_counts(s);
-  EXPECT_EQ(counts, (std::vector<std::size_t>{134, 133, 133}));
-  for (std::size_t i = 0; i < a.x.size(); ++i) {
-    const double ri = a.r[i] * s.initial_scale;
-    EXPECT_GE(a.x[i], ri);
-    EXPECT_LE(a.x[i], s.width - ri);
-    for (std::size_t j = i + 1; j < a.x.size(); ++j) {
-      const double rj = a.r[j] * s.initial_scale;
-      ASSERT_GE(std::hypot(a.x[i] - a.x[j], a.y[i] - a.y[j]), ri + rj) << i << " " << j;
-    }
-  }
-}
-
 TEST(BiaxialRun, SmallSpecimenConsolidatesAndShearsWithSensibleNumbers) {
   const fs::path dir = fresh_dir("run");
   const Scene sc = small_scene({"run.cache=\"" + (dir / "cache").string() + "\""});

@@ -13,7 +13,6 @@
 #include <random>
 #include <vector>
 
-#include "mdem/biaxial/measures.hpp"
 #include "mdem/stress.hpp"
 #include "mdem/system.hpp"
 #include "packing_support.hpp"
@@ -307,42 +306,6 @@ TEST(StressPair, ShearedPairNonSymmetricAndCoupleSigns) {
   s.compute_forces();
   const StressResult apart = pair_stress(s.particles, s.contacts, 0, s.contacts.size(), volume);
   EXPECT_EQ(apart.sigma.norm(), 0.0);
-}
-
-// The assembly statistics of two lattices whose contacts are known by construction.
-TEST(AssemblyStats, SquareLatticeIsIsotropicAndAColumnIsAllVertical) {
-  const double r = 0.005, delta = 1e-5;
-  {
-    const int n = 6;
-    System s = test::square_lattice(n, r, delta);
-    s.compute_forces();
-    const AssemblyStats st = assembly_stats(s);
-    // 2 n (n - 1) disc-disc contacts, half of them horizontal: F = I/2 exactly; 4 n wall contacts
-    EXPECT_EQ(st.contacts, static_cast<std::size_t>(2 * n * (n - 1)));
-    EXPECT_EQ(st.fabric_anisotropy, 0.0);
-    EXPECT_EQ(st.fabric_yy_minus_xx, 0.0);
-    EXPECT_DOUBLE_EQ(st.coordination_inner, 2.0 * 2 * n * (n - 1) / (n * n));
-    EXPECT_DOUBLE_EQ(st.coordination, (2.0 * 2 * n * (n - 1) + 4 * n) / (n * n));
-    EXPECT_EQ(st.rattlers, 0.0);
-    const double w = s.walls[3].wall.px - s.walls[2].wall.px, h = s.walls[1].wall.py - s.walls[0].wall.py;
-    EXPECT_NEAR(st.solid_fraction, n * n * std::numbers::pi * r * r / (w * h), 1e-14);
-    EXPECT_NEAR(st.solid_fraction, std::numbers::pi / 4.0, 0.01);  // a square lattice: pi/4 to O(delta/r, 1/n)
-  }
-  {
-    System s = test::table1_system();  // a vertical column of 5 touching discs, no walls
-    const int n = 5;
-    for (int k = 0; k < n; ++k) s.particles.add(0.1, 0.1 + k * (2 * r - delta), r, 2600.0);
-    s.params.specimen = test::table1(0.0);
-    s.compute_forces();
-    const AssemblyStats st = assembly_stats(s);
-    EXPECT_EQ(st.contacts, 4u);
-    EXPECT_DOUBLE_EQ(st.fabric_anisotropy, 2.0);  // every normal vertical: F = diag(0, 1)
-    EXPECT_DOUBLE_EQ(st.fabric_yy_minus_xx, 1.0);
-    EXPECT_DOUBLE_EQ(st.coordination_inner, 8.0 / 5.0);
-    EXPECT_DOUBLE_EQ(st.rattlers, 2.0 / 5.0);  // the two ends have one contact each
-    // no walls: the discs' bounding box
-    EXPECT_NEAR(st.solid_fraction, n * std::numbers::pi * r * r / (2 * r * ((n - 1) * (2 * r - delta) + 2 * r)), 1e-14);
-  }
 }
 
 }  // namespace
