@@ -45,6 +45,22 @@ if(MDEM_WITH_VTK)
   add_subdirectory(app)
 endif()
 
+# cmake --install: the libraries as a CMake package, find_package(mdem) -> mdem::kernels,
+# mdem::scene, mdem::biaxial, with their public headers (tests/install/ builds an outside project
+# against it). The app, viz and the analysis (voro++) are not part of it.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS mdem_kernels mdem_scene mdem_biaxial EXPORT mdemTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY kernels/include/ scene/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY biaxial/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN analysis.hpp EXCLUDE)
+install(EXPORT mdemTargets NAMESPACE mdem:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mdem)
+configure_package_config_file(cmake/mdemConfig.cmake.in ${PROJECT_BINARY_DIR}/mdemConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mdem)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/mdemConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/mdemConfig.cmake ${PROJECT_BINARY_DIR}/mdemConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mdem)
+
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)

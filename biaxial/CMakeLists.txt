@@ -14,8 +14,11 @@ add_library(mdem_biaxial
   src/loading.cpp
   src/reference.cpp
 )
-target_include_directories(mdem_biaxial PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(mdem_biaxial PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                               $<INSTALL_INTERFACE:include>)
 target_link_libraries(mdem_biaxial PUBLIC mdem_kernels mdem_scene)
+set_target_properties(mdem_biaxial PROPERTIES EXPORT_NAME biaxial)
+add_library(mdem::biaxial ALIAS mdem_biaxial)
 
 # The paper's section 4 measures (analysis.hpp): the radical tessellation comes from voro++
 # (Debian voro++-dev, no CMake package: found by hand).

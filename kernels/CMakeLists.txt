@@ -9,9 +9,14 @@ add_library(mdem_kernels
   src/system.cpp
   src/health.cpp
 )
-target_include_directories(mdem_kernels PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+target_include_directories(mdem_kernels PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                               $<INSTALL_INTERFACE:include>
                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mdem_kernels PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen mdem_flags PRIVATE hwy::hwy)
+# mdem_flags (warnings, -march, -ffp-contract=off, sanitizers) for the project's own targets only
+target_link_libraries(mdem_kernels PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen $<BUILD_INTERFACE:mdem_flags>
+                                   PRIVATE hwy::hwy)
+set_target_properties(mdem_kernels PROPERTIES EXPORT_NAME kernels)
+add_library(mdem::kernels ALIAS mdem_kernels)
 # The contact law (src/contact_law-inl.hpp) is compiled for every SIMD target Highway can reach, not
 # only those at least as wide as -march's: the runtime dispatch picks the CPU's best, and the tests
 # can run the narrower ones (AVX2 beside AVX-512) and check that they give the same bits.

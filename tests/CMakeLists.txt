@@ -45,3 +45,14 @@ target_compile_definitions(test_contacts PRIVATE HWY_COMPILE_ALL_ATTAINABLE HWY_
 if(MDEM_SANITIZE AND TARGET test_scene AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(test_scene.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 endif()
+
+# The kernels as a library: cmake --install gives a CMake package that an outside project builds
+# against (tests/install/). A sanitized build's libraries need the sanitizers at the consumer's link.
+set(_mdem_consumer_flags "")
+if(MDEM_SANITIZE)
+  set(_mdem_consumer_flags "-fsanitize=address,undefined")
+endif()
+add_test(NAME install.OutsideProjectBuildsAgainstThePackage
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install-check "-DFLAGS=${_mdem_consumer_flags}"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
