@@ -1,13 +1,17 @@
 cmake_minimum_required(VERSION 3.25)
 project(mdem VERSION 0.1.0 LANGUAGES CXX)
 
-# Build options (each one is built by CI):
-#   MDEM_NATIVE     -march=native (default ON: this machine's AVX-512); OFF gives a portable x86-64 build
-#   MDEM_SANITIZE   AddressSanitizer + UndefinedBehaviorSanitizer (default OFF)
-#   MDEM_WITH_VTK   the VTU/PVD writers in viz/ and the mdem app (default ON)
+# Build options (.ci/run builds each one both ways: the default build, build-asan with
+# MDEM_SANITIZE=ON and MDEM_BENCHMARKS=OFF, build-portable with MDEM_WITH_VTK=OFF and MDEM_NATIVE=OFF):
+#   MDEM_NATIVE      -march=native (default ON: this machine's AVX-512); OFF gives a portable x86-64 build
+#   MDEM_SANITIZE    AddressSanitizer + UndefinedBehaviorSanitizer (default OFF)
+#   MDEM_WITH_VTK    the files of viz/ and the mdem app (default ON); OFF builds the kernels, the
+#                    scene, the biaxial module, the analysis and their tests
+#   MDEM_BENCHMARKS  the Google Benchmark suite (default ON)
 option(MDEM_NATIVE "Build for the host CPU (-march=native)" ON)
 option(MDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MDEM_WITH_VTK "Build the VTK writers and the mdem application" ON)
+option(MDEM_BENCHMARKS "Build the Google Benchmark suite" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -66,7 +70,6 @@ if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
 
-option(MDEM_BENCHMARKS "Build the Google Benchmark suite" ON)
 if(MDEM_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -589,6 +589,28 @@ TEST(Scene, CheckOutputHasEveryKeyOfTheTableWithItsDefaultUnitAndRange) {
   EXPECT_EQ(by_key("specimen.count").range, "[1, 2147483648)");
 }
 
+// The README's table of the choices the paper leaves open quotes six defaults: they are the table's.
+TEST(Scene, ReadmeQuotesTheTableDefaults) {
+  const std::string readme = read(source_dir() / "README.md");
+  const std::regex row(R"(\| `([a-z_]+\.[a-z_]+)` \| ([^|]+) \|)");
+  int rows = 0;
+  for (auto it = std::sregex_iterator(readme.begin(), readme.end(), row); it != std::sregex_iterator(); ++it) {
+    const std::string key = (*it)[1];
+    std::string quoted = (*it)[2];
+    quoted.erase(std::remove(quoted.begin(), quoted.end(), '`'), quoted.end());
+    quoted = quoted.substr(0, quoted.find(' '));  // "1e7 N/m" -> "1e7"
+    for (const ParameterInfo& p : scene_parameters()) {
+      if (p.key != key) continue;
+      ++rows;
+      if (p.value.front() == '"')
+        EXPECT_EQ("\"" + quoted + "\"", p.value) << key;
+      else
+        EXPECT_EQ(std::stod(quoted), std::stod(p.value)) << key;
+    }
+  }
+  EXPECT_GE(rows, 6);
+}
+
 // docs/scene.md is `mdem params`'s output: it cannot drift from the table.
 TEST(Scene, DocsSceneMdIsTheTable) {
   EXPECT_EQ(read(source_dir() / "docs" / "scene.md"), scene_parameters_markdown())
