@@ -462,4 +462,98 @@ Eigen::Matrix2d contact_stress_sum(const Frame& f, std::span<const ContactRecord
   return s;
 }
 
+std::size_t previous_stage(std::span<const Frame> frames, std::size_t k) {
+  std::size_t prev = k;
+  for (std::size_t j = 0; j < k; ++j)
+    if (frames[j].stage >= 0) prev = j;
+  return prev;
+}
+
+RunBands run_bands(std::span<const Frame> frames, std::span<const std::size_t> stages, const Scene::Analysis& opt) {
+  RunBands rb;
+  rb.first = stages.front();
+  rb.last = stages.back();
+  const Frame& first = frames[rb.first];
+  const Frame& last = frames[rb.last];
+  const std::size_t n = first.size();
+
+  // tessellation of every snapshot; d50 and the strain circle from the first stage
+  for (const Frame& f : frames) rb.areas.push_back(cell_areas(f));
+  rb.d50 = mean_diameter(first);
+  rb.neighbour_radius = neighbour_radius(first, rb.areas[rb.first], opt.neighbours);
+
+  // the main shear band: the cumulative shear strain from the first to the final stage
+  rb.total = local_strain(first, last, rb.neighbour_radius);
+  BandSearch search;
+  search.d50 = rb.d50;
+  search.window = opt.search_window;
+  rb.band = detect_band(last.x, last.y, rb.total.gamma, search);
+  const BandLine& L = rb.band;
+  rb.band_width = opt.band_width > 0 ? opt.band_width * rb.d50 : (L.thickness > 0 ? 0.5 * L.thickness : 4.0 * rb.d50);
+  rb.band_length = opt.band_length * rb.d50;
+
+  // band membership and distance, fixed at the final stage
+  rb.bands = static_cast<int>(opt.bands);
+  rb.band_of.assign(n, 0);
+  rb.distance.assign(n, nan);
+  rb.band_discs.assign(static_cast<std::size_t>(rb.bands), 0);
+  for (std::size_t id = 0; id < n; ++id) {
+    if (!last.inner(id)) continue;
+    const double d = L.distance(last.x[id], last.y[id]);
+    rb.distance[id] = d / rb.d50;
+    rb.band_of[id] = band_index(d, L.along(last.x[id], last.y[id]), rb.band_width, rb.band_length, rb.bands);
+    if (rb.band_of[id] > 0) ++rb.band_discs[static_cast<std::size_t>(rb.band_of[id] - 1)];
+  }
+  return rb;
+}
+
+SnapshotFields snapshot_fields(std::span<const Frame> frames, std::size_t k, const RunBands& rb) {
+  const Frame& f = frames[k];
+  const Frame& first = frames[rb.first];
+  SnapshotFields s;
+  s.previous = previous_stage(frames, k);
+  const Frame& prev = frames[s.previous];
+  const std::size_t n = f.size();
+  const int nb = rb.bands;
+  s.increment = local_strain(prev, f, rb.neighbour_radius);
+  // from the first stage (the final stage's is the band search field, already computed)
+  s.cumulative = k == rb.last ? rb.total : local_strain(first, f, rb.neighbour_radius);
+  s.bands = band_stresses(f, rb.areas[k], rb.band_of, nb, rb.band, rb.d50);
+
+  s.rotation_deg.resize(n), s.rotation_increment.resize(n), s.rotation_increment_deg.resize(n);
+  s.sxx.resize(n), s.sxy.resize(n), s.syx.resize(n), s.syy.resize(n);
+  for (auto* v : {&s.band_sxx, &s.band_sxy, &s.band_syx, &s.band_syy, &s.band_mx, &s.band_my}) v->assign(n, 0);
+  s.band.resize(n);
+  std::vector<double> sum_drot(static_cast<std::size_t>(nb), 0), sum_dev(static_cast<std::size_t>(nb), 0);
+  std::vector<std::size_t> cnt_dev(static_cast<std::size_t>(nb), 0);
+  const std::vector<double>& areas = rb.areas[k];
+  for (std::size_t id = 0; id < n; ++id) {
+    s.rotation_deg[id] = f.theta[id] * deg;
+    s.rotation_increment[id] = f.theta[id] - prev.theta[id];
+    s.rotation_increment_deg[id] = s.rotation_increment[id] * deg;
+    const double a = areas[id];
+    s.sxx[id] = a > 0 ? f.sxx[id] / a : 0.0, s.sxy[id] = a > 0 ? f.sxy[id] / a : 0.0;
+    s.syx[id] = a > 0 ? f.syx[id] / a : 0.0, s.syy[id] = a > 0 ? f.syy[id] / a : 0.0;
+    s.band[id] = static_cast<std::uint8_t>(rb.band_of[id]);
+    if (rb.band_of[id] > 0) {
+      const auto b = static_cast<std::size_t>(rb.band_of[id] - 1);
+      const BandStress& bs = s.bands[b];
+      s.band_sxx[id] = bs.sigma(0, 0), s.band_sxy[id] = bs.sigma(0, 1), s.band_syx[id] = bs.sigma(1, 0);
+      s.band_syy[id] = bs.sigma(1, 1);
+      s.band_mx[id] = bs.couple(0), s.band_my[id] = bs.couple(1);
+      sum_drot[b] += s.rotation_increment[id];
+      if (std::isfinite(s.increment.ev[id])) sum_dev[b] += s.increment.ev[id], ++cnt_dev[b];
+    }
+  }
+  s.mean_rotation_increment_deg.assign(static_cast<std::size_t>(nb), nan);
+  s.mean_volumetric_increment.assign(static_cast<std::size_t>(nb), nan);
+  for (const BandStress& bs : s.bands) {
+    const auto b = static_cast<std::size_t>(bs.band - 1);
+    const double dn = bs.discs ? static_cast<double>(bs.discs) : nan;
+    s.mean_rotation_increment_deg[b] = sum_drot[b] / dn * deg;
+    s.mean_volumetric_increment[b] = cnt_dev[b] ? sum_dev[b] / static_cast<double>(cnt_dev[b]) : nan;
+  }
+  return s;
+}
+
 }  // namespace mdem::analysis

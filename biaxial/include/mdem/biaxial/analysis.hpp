@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "mdem/particles.hpp"
+#include "mdem/scene.hpp"
 #include "mdem/system.hpp"
 
 namespace mdem::analysis {
@@ -152,5 +153,50 @@ struct ContactRecord {
 std::vector<ContactRecord> contact_records(const System& sys);
 Eigen::Matrix2d contact_stress_sum(const Frame& f, std::span<const ContactRecord> contacts,
                                    std::span<const std::uint8_t> in_set);
+
+// --- a run: the main band at the final stage, every snapshot's fields ----------------------------
+
+/// The stage frame before snapshot k (k itself for the first stage and anything before it).
+std::size_t previous_stage(std::span<const Frame> frames, std::size_t k);
+
+/// What the analysis of a run fixes once: the tessellation of every snapshot, d50 and the
+/// local-strain circle from the first stage, the main shear band of the cumulative shear strain
+/// from the first to the final stage, and the observation bands across it (membership and
+/// distance fixed at the final stage).
+struct RunBands {
+  std::size_t first = 0, last = 0;          // frame indices of the first and the final stage
+  std::vector<std::vector<double>> areas;   // per frame, by id: radical cell areas (m^2)
+  double d50 = 0;                           // m
+  double neighbour_radius = 0;              // m, of the local-strain circle
+  StrainField total;                        // first to final stage: the band search field
+  BandLine band;                            // the main shear band
+  int bands = 0;                            // -, observation bands
+  double band_width = 0;                    // m, of each observation band
+  double band_length = 0;                   // m, along the main band (0: through the specimen)
+  std::vector<int> band_of;                 // by id: observation band 1..bands, 0 outside
+  std::vector<double> distance;             // by id: signed distance from the centre line (d50); NaN: not inner
+  std::vector<std::size_t> band_discs;      // per band: inner discs
+};
+/// frames in snapshot order; stages: the indices of the stage frames (at least two).
+RunBands run_bands(std::span<const Frame> frames, std::span<const std::size_t> stages, const Scene::Analysis& opt);
+
+/// The analysis fields of snapshot k: increments since the previous stage, cumulative strain since
+/// the first, per-disc stresses, the band stresses and the bands' mean rotation and strain
+/// increments.
+struct SnapshotFields {
+  std::size_t previous = 0;   // frame index of the stage the increments start from
+  StrainField increment;      // since the previous stage
+  StrainField cumulative;     // since the first stage
+  std::vector<BandStress> bands;
+  // by id
+  std::vector<double> rotation_deg, rotation_increment, rotation_increment_deg;  // deg, rad, deg
+  std::vector<double> sxx, sxy, syx, syy;                // Pa, the disc's stress sum over its cell area
+  std::vector<double> band_sxx, band_sxy, band_syx, band_syy, band_mx, band_my;  // Pa, N/m: its band's
+  std::vector<std::uint8_t> band;                        // its observation band (0: outside)
+  // per band
+  std::vector<double> mean_rotation_increment_deg;       // deg, since the previous stage
+  std::vector<double> mean_volumetric_increment;         // -, compression positive (NaN: none defined)
+};
+SnapshotFields snapshot_fields(std::span<const Frame> frames, std::size_t k, const RunBands& rb);
 
 }  // namespace mdem::analysis
