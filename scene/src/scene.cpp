@@ -705,6 +705,22 @@ std::string toml_value(const Field& f, Scene& s) {
       },
       f.get);
 }
+
+// Every field in the table's order, with the section it opens (nullptr inside a section).
+template <class Visit>
+void each_field(Visit&& visit) {
+  std::string_view section;
+  for (const Field& f : kFields) {
+    const std::string_view sec = f.key.substr(0, f.key.find('.'));
+    const Section* opens = nullptr;
+    if (sec != section) {
+      section = sec;
+      for (const Section& x : kSections)
+        if (x.name == sec) opens = &x;
+    }
+    visit(f, opens);
+  }
+}
 }  // namespace
 
 std::string to_toml(const Scene& scene) {
@@ -713,14 +729,8 @@ std::string to_toml(const Scene& scene) {
       "# mdem scene: every key, SI units in the comments (\"-\" = dimensionless), then what it is and\n"
       "# the values it takes. Axes: y vertical (the paper's x1, loading direction), x lateral (x2);\n"
       "# compression positive.\n";
-  std::string_view section;
-  for (const Field& f : kFields) {
-    const std::string_view sec = f.key.substr(0, f.key.find('.'));
-    if (sec != section) {
-      section = sec;
-      for (const Section& x : kSections)
-        if (x.name == sec) out += "\n[" + std::string(sec) + "]  # " + std::string(x.doc) + "\n";
-    }
+  each_field([&](const Field& f, const Section* opens) {
+    if (opens) out += "\n[" + std::string(opens->name) + "]  # " + std::string(opens->doc) + "\n";
     std::string line = std::string(f.key.substr(f.key.find('.') + 1)) + " = " + toml_value(f, s);
     if (line.size() < 40)
       line.resize(40, ' ');
@@ -731,7 +741,7 @@ std::string to_toml(const Scene& scene) {
     line += std::string(f.doc);
     if (const std::string r = f.range.text(); !r.empty()) line += "; " + r;
     out += line + "\n";
-  }
+  });
   return out;
 }
 
@@ -753,24 +763,19 @@ std::string scene_parameters_markdown() {
       "disc diameter. Rules that tie keys together (fractions one per radius, the stages within the final\n"
       "strain, step_relax's step dividing them, ...) are checked too and their errors name the key.\n";
   Scene d;
-  std::string_view section;
   auto cell = [](std::string t) {
     std::string c;
     for (char ch : t) c += ch == '|' ? std::string("\\|") : std::string(1, ch);
     return c;
   };
-  for (const Field& f : kFields) {
-    const std::string_view sec = f.key.substr(0, f.key.find('.'));
-    if (sec != section) {
-      section = sec;
-      for (const Section& x : kSections)
-        if (x.name == sec) out += "\n## [" + std::string(sec) + "]: " + std::string(x.doc) + "\n\n";
-      out += "| key | default | unit | range | what |\n|---|---|---|---|---|\n";
-    }
+  each_field([&](const Field& f, const Section* opens) {
+    if (opens)
+      out += "\n## [" + std::string(opens->name) + "]: " + std::string(opens->doc) + "\n\n" +
+             "| key | default | unit | range | what |\n|---|---|---|---|---|\n";
     const std::string r = f.range.text();
     out += "| `" + std::string(f.key) + "` | `" + cell(toml_value(f, d)) + "` | " + std::string(f.unit) + " | " +
            (r.empty() ? "" : "`" + cell(r) + "`") + " | " + cell(std::string(f.doc)) + " |\n";
-  }
+  });
   return out;
 }
 
