@@ -9,8 +9,8 @@
 #include <functional>
 #include <string>
 
-#include "mdem/analysis.hpp"
-#include "scene.hpp"
+#include "mdem/biaxial/analysis.hpp"
+#include "mdem/scene.hpp"
 
 namespace mdem {
 

@@ -1,6 +1,6 @@
 #include "checkpoint.hpp"
 
-#include "mdem/health.hpp"
+#include "mdem/format.hpp"
 
 #include <csignal>
 #include <cmath>
@@ -22,12 +22,6 @@ extern "C" void on_signal(int sig) {
   // SA_RESETHAND: the next one takes the default action (ends the process at once)
 }
 
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
 }  // namespace
 
 void install_interrupt_handlers() {
@@ -42,17 +36,6 @@ void install_interrupt_handlers() {
 int interrupt_signal() { return g_signal; }
 
 void request_interrupt(int sig) { g_signal = sig; }
-
-std::string find_non_finite(const System& sys) {
-  const NonFinite bad = first_non_finite(sys);
-  return bad ? bad.message() : std::string();
-}
-
-void check_finite(const System& sys, const std::string& phase, const std::string& where) {
-  const std::string bad = find_non_finite(sys);
-  if (bad.empty()) return;
-  throw NonFiniteError(phase + ": " + bad + " at cycle " + std::to_string(sys.cycle) + where);
-}
 
 // ---------------------------------------------------------------------------------------------
 
@@ -90,7 +73,7 @@ LoopState LoopState::from_meta(const StateMeta& meta) {
   auto count = [&](const char* key) {
     const double v = get(key);
     if (!(v >= 0 && v < 9.0e15 && v == std::floor(v)))
-      throw std::runtime_error(std::string("the checkpoint's loop variable ") + key + " = " + number(v) +
+      throw std::runtime_error(std::string("the checkpoint's loop variable ") + key + " = " + format("%g", v) +
                                " is not a count");
     return static_cast<std::int64_t>(v);
   };

@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # One executable per concept (tests/test_<concept>.cpp); ctest runs every test case.
 # test_scene*.cpp link the scene library, test_viz*.cpp the VTK writers, test_app*.cpp the app,
-# test_analysis*.cpp the analysis library, the rest the kernels.
+# test_analysis*.cpp the analysis library, the rest the biaxial module and the kernels.
 function(mdem_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
@@ -15,9 +15,7 @@ file(GLOB MDEM_TESTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS test
 foreach(src ${MDEM_TESTS})
   get_filename_component(name ${src} NAME_WE)
   if(name MATCHES "^test_scene")
-    if(MDEM_WITH_VTK)
-      mdem_test(${name} mdem_scene)
-    endif()
+    mdem_test(${name} mdem_scene tomlplusplus::tomlplusplus)
   elseif(name MATCHES "^test_viz")
     if(MDEM_WITH_VTK)
       mdem_test(${name} mdem_viz)
@@ -33,7 +31,7 @@ foreach(src ${MDEM_TESTS})
   elseif(name MATCHES "^test_analysis")
     mdem_test(${name} mdem_analysis)
   else()
-    mdem_test(${name} mdem_kernels)
+    mdem_test(${name} mdem_biaxial)
   endif()
 endforeach()
 
@@ -62,3 +60,14 @@ if(MDEM_WITH_VTK AND NOT MDEM_SANITIZE)
                          ENVIRONMENT "OMP_WAIT_POLICY=passive")
   endforeach()
 endif()
+
+# The kernels as a library: cmake --install gives a CMake package that an outside project builds
+# against (tests/install/). A sanitized build's libraries need the sanitizers at the consumer's link.
+set(_mdem_consumer_flags "")
+if(MDEM_SANITIZE)
+  set(_mdem_consumer_flags "-fsanitize=address,undefined")
+endif()
+add_test(NAME install.OutsideProjectBuildsAgainstThePackage
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install-check "-DFLAGS=${_mdem_consumer_flags}"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)

@@ -18,12 +18,12 @@
 #include "app_support.hpp"
 #include "biaxial_run.hpp"
 #include "checkpoint.hpp"
-#include "mdem/biaxial.hpp"
-#include "mdem/threading.hpp"
-#include "scene.hpp"
+#include "mdem/biaxial/laws.hpp"
+#include "mdem/biaxial/specimen.hpp"
+#include "mdem/scene.hpp"
 #include "particle_file.hpp"
 #include "output.hpp"
-#include "state_io.hpp"
+#include "mdem/viz/state_io.hpp"
 
 #include <toml++/toml.h>
 
@@ -78,33 +78,6 @@ Table rows(const fs::path& f) {
 }
 
 }  // namespace
-
-TEST(BiaxialGeneration, SameSeedSameSpecimenBitForBit) {
-  SpecimenSpec s;
-  s.count = 400;
-  s.width = 0.15;
-  s.height = 0.15 * 1.85 / 0.85 * 0.6;
-  s.seed = 7;
-  const DiscSet a = random_discs(s), b = random_discs(s);
-  EXPECT_EQ(a.x, b.x);
-  EXPECT_EQ(a.y, b.y);
-  EXPECT_EQ(a.r, b.r);
-  s.seed = 8;
-  const DiscSet c = random_discs(s);
-  EXPECT_NE(a.x, c.x);
-  // equal numbers of each radius, no overlap at the placement scale, inside the frame
-  const auto counts = radius_counts(s);
-  EXPECT_EQ(counts, (std::vector<std::size_t>{134, 133, 133}));
-  for (std::size_t i = 0; i < a.x.size(); ++i) {
-    const double ri = a.r[i] * s.initial_scale;
-    EXPECT_GE(a.x[i], ri);
-    EXPECT_LE(a.x[i], s.width - ri);
-    for (std::size_t j = i + 1; j < a.x.size(); ++j) {
-      const double rj = a.r[j] * s.initial_scale;
-      ASSERT_GE(std::hypot(a.x[i] - a.x[j], a.y[i] - a.y[j]), ri + rj) << i << " " << j;
-    }
-  }
-}
 
 TEST(BiaxialRun, SmallSpecimenConsolidatesAndShearsWithSensibleNumbers) {
   const fs::path dir = fresh_dir("run");
@@ -170,13 +143,21 @@ std::pair<std::string, std::string> run_small(const fs::path& dir, int tag, cons
 }  // namespace
 
 TEST(BiaxialRun, OneAndTwoThreadsGiveBitIdenticalRuns) {
+  // the mdem binary with every loop threaded, even for this small specimen
+  // (MDEM_PARALLEL_THRESHOLD=0, mdem/threading.hpp), on 1 and 2 threads
   const fs::path dir = fresh_dir("threads");
-  const auto threshold = parallel_threshold;
-  parallel_threshold = 0;  // thread every loop, even for this small specimen
-  const auto one = run_small(dir, 0, "run.threads=1");
-  const auto two = run_small(dir, 1, "run.threads=2");
-  omp_set_num_threads(omp_get_num_procs());
-  parallel_threshold = threshold;
+  auto run = [&](int threads) {
+    const fs::path out = dir / ("out" + std::to_string(threads));
+    const Result r = run_mdem({"run", (source_dir() / "scenes" / "small_biaxial.toml").string(), "--out", out.string(),
+                               "--quiet", "--threads", std::to_string(threads), "--set", "output.record_every=200",
+                               "--set", "loading.cycles=3000", "--set", "run.cache=" + (dir / "cache").string()},
+                              dir, test::shell("MDEM_PARALLEL_THRESHOLD=0"));
+    EXPECT_EQ(r.code, 0) << r.err;
+    return std::pair{slurp(out / "history.csv"), slurp(out / "final.state")};
+  };
+  const auto one = run(1);
+  fs::remove_all(dir / "cache");  // the second prepares its own reference assembly too
+  const auto two = run(2);
   EXPECT_FALSE(one.first.empty());
   EXPECT_EQ(one.first, two.first);    // history.csv
   EXPECT_EQ(one.second, two.second);  // final.state
@@ -210,8 +191,25 @@ TEST(BiaxialRun, ExistingOutputFolderIsRefusedWithoutForce) {
   fs::remove_all(dir);
 }
 
+// mdem check prints the effective scene (to_toml, every key of the parameter table with its unit,
+// meaning and range; test_scene checks it against the table) and mdem params the table itself.
+TEST(Check, PrintsTheEffectiveSceneAndParamsTheTable) {
+  const fs::path dir = fresh_dir("check");
+  const fs::path scene = source_dir() / "scenes" / "small_biaxial.toml";
+  const Result c = run_mdem({"check", scene.string(), "--set", "contact.alpha=1"}, dir);
+  EXPECT_EQ(c.code, 0) << c.err;
+  EXPECT_EQ(c.out, to_toml(load_scene(scene, {"contact.alpha=1"})));
+  EXPECT_NE(c.out.find("alpha = 1.0                             # -, rolling resistance coefficient"), std::string::npos)
+      << c.out;
+  const Result p = run_mdem({"params"}, dir);
+  EXPECT_EQ(p.code, 0) << p.err;
+  EXPECT_EQ(p.out, scene_parameters_markdown());
+  fs::remove_all(dir);
+}
+
 TEST(StateFile, RoundTripAndCorruptionIsRefused) {
-  System sys;
+  System sys = scene_system(Scene{});
+  sys.params.specimen = table1_law(0.0);
   sys.particles.add(0.0, 0.0, 0.005, 2600);
   sys.particles.add(0.0099, 0.0, 0.005, 2600);
   sys.step();
