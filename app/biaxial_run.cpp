@@ -384,6 +384,15 @@ void check_boundaries(const Scene& sc, const RunOptions& opt) {
 
 }  // namespace
 
+std::string particle_file_hash(const Scene& sc) {
+  if (sc.specimen.file.empty()) return "";
+  std::ifstream in(sc.specimen.file, std::ios::binary);
+  if (!in) throw InputError("specimen.file: cannot read " + sc.specimen.file);
+  std::stringstream bytes;
+  bytes << in.rdbuf();
+  return hash_hex(bytes.str());
+}
+
 int run_scene(const Scene& sc, const RunOptions& opt) {
   check_boundaries(sc, opt);
   if (sc.run.threads > 0) omp_set_num_threads(static_cast<int>(sc.run.threads));
@@ -394,10 +403,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   std::string file_hash;
   if (!sc.specimen.file.empty() && !opt.resume) {
     file = std::make_unique<ParticleFile>(read_particle_file(sc.specimen.file));
-    std::ifstream in(sc.specimen.file, std::ios::binary);
-    std::stringstream bytes;
-    bytes << in.rdbuf();
-    file_hash = hash_hex(bytes.str());
+    file_hash = particle_file_hash(sc);
   }
   if (!opt.resume) check_time_steps(sc, file.get());
   System sys = scene_system(sc);

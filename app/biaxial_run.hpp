@@ -38,4 +38,8 @@ class InputError : public std::runtime_error {
 /// (checkpoint.hpp) or std::runtime_error.
 int run_scene(const Scene& scene, const RunOptions& opt);
 
+/// hash_hex of the bytes of the scene's particle file ("" for a generated specimen): part of its
+/// reference assembly's cache key (reference_cache_name).
+std::string particle_file_hash(const Scene& sc);
+
 }  // namespace mdem

@@ -80,6 +80,11 @@ int main(int argc, char** argv) {
   try {
     if (*check) {
       const mdem::Scene s = mdem::load_scene(check_file, check_sets);
+      // the file name its reference assembly is cached under: runs that share it share one
+      // preparation (a workflow groups them by it)
+      if (s.specimen.boundaries == "biaxial")
+        std::cout << "# reference assembly: " << mdem::reference_cache_name(s, mdem::particle_file_hash(s))
+                  << " (in run.cache, or .mdem-cache beside the run folder)\n";
       std::cout << mdem::to_toml(s);
       std::cerr << check_file << ": valid scene\n";
       return 0;

@@ -198,7 +198,11 @@ TEST(Check, PrintsTheEffectiveSceneAndParamsTheTable) {
   const fs::path scene = source_dir() / "scenes" / "small_biaxial.toml";
   const Result c = run_mdem({"check", scene.string(), "--set", "contact.alpha=1"}, dir);
   EXPECT_EQ(c.code, 0) << c.err;
-  EXPECT_EQ(c.out, to_toml(load_scene(scene, {"contact.alpha=1"})));
+  // the first line names the reference assembly the scene's runs share; then the scene
+  const Scene loaded = load_scene(scene, {"contact.alpha=1"});
+  const std::string first = "# reference assembly: " + reference_cache_name(loaded, "");
+  ASSERT_EQ(c.out.rfind(first, 0), 0u) << c.out.substr(0, 200);
+  EXPECT_EQ(c.out.substr(c.out.find('\n') + 1), to_toml(loaded));
   EXPECT_NE(c.out.find("alpha = 1.0                             # -, rolling resistance coefficient"), std::string::npos)
       << c.out;
   const Result p = run_mdem({"params"}, dir);
@@ -391,6 +395,12 @@ TEST(BiaxialRun, PrepareMakesTheReferenceAssemblyThatARunThenTakesFromTheCache) 
   EXPECT_NEAR(ref["sigma22_p0"].value_or(0.0), std::stod(log.substr(s22 + 13, 7)), 2e-5);
   EXPECT_GT(ref["solid_fraction"].value_or(0.0), 0.8);  // dense (frictionless compaction)
   EXPECT_LT(ref["fabric_anisotropy"].value_or(1.0), 0.2);  // consolidated isotropically
+  // the platens' rolling resistance does not shape the assembly (it is not in its key): with
+  // wall.alpha = 1 the preparation makes the same assembly bit for bit
+  const Result w = run_mdem({"prepare", scene, "--out", (dir / "ref_wall").string(), "--set",
+                             "run.cache=\"" + (dir / "cache_wall").string() + "\"", "--set", "wall.alpha=1", "--quiet"}, dir);
+  ASSERT_EQ(w.code, 0) << w.err;
+  EXPECT_EQ(slurp(dir / "ref" / "reference.state"), slurp(dir / "ref_wall" / "reference.state"));
   // a box scene has no reference assembly: refused before anything is written
   const Result bad = run_mdem({"prepare", scene, "--out", (dir / "bad").string(), "--set",
                                "specimen.boundaries=\"none\"", "--set", "specimen.file=\"x.csv\""}, dir);

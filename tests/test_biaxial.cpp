@@ -328,6 +328,12 @@ TEST(BiaxialReference, KeyHasWhatShapesTheAssemblyOnly) {
   for (const char* other : {"loading.confining_pressure=1e5", "specimen.seed=2", "contact.mu=0.5", "time.dt=5e-6",
                             "preparation.friction=0.1", "membrane.k_link=1e6", "neighbour.skin=2e-3"})
     EXPECT_NE(reference_key(parse_scene("", "t", {other})), k) << other;
+  // the keys that do not shape the assembly are not in it at all, so that not even a change of
+  // their defaults changes the key
+  for (const char* absent : {"rolling_lever", "rolling_length", "checkpoint_every", "[analysis]", "[run]",
+                             "step_strain", "axial_strain"})
+    EXPECT_EQ(k.find(absent), std::string::npos) << absent;
+  EXPECT_NE(k.find("confining_pressure = 132000"), std::string::npos) << k;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -105,6 +105,7 @@ void generate(System& sys, const Scene& sc, const DiscSet* given, RunObserver& o
   prep.moment_cohesion = 0.0;
   ContactParams prep_platen = platen_law(sc);
   prep_platen.mu = sc.preparation.friction;
+  prep_platen.alpha = 0.0;  // the reference assembly serves every alpha, the platens' too
   sys.params.specimen = prep;
   sys.params.boundary = smooth_law(sc);
   sys.params.local_damping = sc.preparation.local_damping;

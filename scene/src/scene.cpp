@@ -515,9 +515,20 @@ void check_range(const Field& f, Scene& s) {
 // ---------------------------------------------------------------------------------------------
 // Public
 
-std::string scene_values(const Scene& s) {
+std::string scene_values(const Scene& s) { return scene_values(s, {}); }
+
+std::string scene_values(const Scene& s, const std::vector<std::string>& drop) {
+  toml::table t = toml::parse(to_toml(s));
+  for (const std::string& d : drop) {
+    const auto dot = d.find('.');
+    if (dot == std::string::npos) {
+      t.erase(d);
+    } else if (toml::table* sec = t[d.substr(0, dot)].as_table()) {
+      sec->erase(d.substr(dot + 1));
+    }
+  }
   std::ostringstream values;
-  values << toml::parse(to_toml(s));
+  values << t;
   return values.str();
 }
 

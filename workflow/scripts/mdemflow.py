@@ -7,13 +7,9 @@ scene (every value, defaults filled in), which
   - validates the run before any job starts (mdem's message names the key), and
   - gives the run's digest (the effective scene without run.threads): a Snakemake param, so a
     changed scene value reruns exactly the runs whose effective scene it changes, and
-  - gives its reference assembly: the effective scene without the values that do not shape
-    the assembly. Runs with the same assembly share one `mdem prepare` job.
-
-ASSEMBLY_FREE mirrors reference_key() in app/biaxial_run.cpp (the values mdem resets before it
-hashes the scene into the cache key). If the two drift apart, a run prepares its own assembly
-instead of taking it from the cache: run_mdem.py says so in the job log (a warning), and the
-workflow test checks that every run found its assembly in the cache.
+  - names its reference assembly: `mdem check` prints the file name the assembly is cached under
+    (a hash of every value that shapes it, mdem/biaxial/reference.hpp). Runs with the same
+    assembly share one `mdem prepare` job.
 """
 import copy
 import hashlib
@@ -24,13 +20,6 @@ import re
 import subprocess
 import tomllib
 
-# (table, key) that do not shape the reference assembly; key None: the whole table
-ASSEMBLY_FREE = [
-    ("contact", "alpha"), ("contact", "moment_cohesion"), ("contact", "rolling_lever"),
-    ("contact", "rolling_length"), ("wall", "alpha"),
-    ("tracers", None), ("output", None), ("run", None), ("analysis", None),
-    ("loading", None),  # except loading.confining_pressure: put back below
-]
 SEED_KEY = "specimen.seed"
 
 
@@ -87,6 +76,7 @@ class Mdem:
                              "(or give --config mdem=PATH)" % binary)
         self.binary = binary
         self._checked = {}
+        self._assembly = {}
 
     def check(self, scene, sets):
         """The effective scene as a dict; StudyError with mdem's message (it names the key)."""
@@ -97,7 +87,14 @@ class Mdem:
                 msg = p.stderr.strip().removeprefix("mdem: error: ")
                 raise StudyError(msg or "mdem check %s failed (exit %d)" % (scene, p.returncode))
             self._checked[key] = tomllib.loads(p.stdout)
+            m = re.search(r"^# reference assembly: reference-([0-9a-f]+)\.state", p.stdout, re.M)
+            self._assembly[key] = m.group(1) if m else None
         return copy.deepcopy(self._checked[key])
+
+    def assembly(self, scene, sets):
+        """The hash of the scene's reference assembly (its cache file's name), None without one."""
+        self.check(scene, sets)
+        return self._assembly[(scene, tuple(sets))]
 
 
 def digest(obj):
@@ -111,33 +108,16 @@ def without_threads(scene):
     return s
 
 
-def assembly_values(scene):
-    """The values of an effective scene that shape its reference assembly (see ASSEMBLY_FREE)."""
-    s = copy.deepcopy(scene)
-    p0 = s.get("loading", {}).get("confining_pressure")
-    for table, key in ASSEMBLY_FREE:
-        if key is None:
-            s.pop(table, None)
-        else:
-            s.get(table, {}).pop(key, None)
-    s["loading"] = {"confining_pressure": p0}
-    f = s.get("specimen", {}).get("file", "")
-    if f:  # mdem hashes the particle file's bytes into the key
-        with open(f, "rb") as fh:
-            s["specimen"]["file_sha256"] = hashlib.sha256(fh.read()).hexdigest()
-    return s
-
-
 class Run:
     """One run folder: its scene and overrides, its effective scene and its assembly folder."""
 
-    def __init__(self, folder, scene, sets, effective, assemblies):
+    def __init__(self, folder, scene, sets, effective, assembly_key, assemblies):
         self.folder = folder
         self.scene = scene
         self.sets = list(sets)
         self.effective = effective
         self.digest = digest(without_threads(effective))
-        self.assembly_key = digest(assembly_values(effective))
+        self.assembly_key = assembly_key or "none-" + self.digest
         self.assembly = os.path.join(assemblies, self.assembly_key)
 
     def args(self):
@@ -160,7 +140,7 @@ class Registry:
         if not os.path.isfile(scene):
             raise StudyError("%s: no such scene file" % scene)
         sets = list(sets) + ["run.cache=%s" % json.dumps(self.cache)]
-        run = Run(folder, scene, sets, self.mdem.check(scene, sets), self.assemblies)
+        run = Run(folder, scene, sets, self.mdem.check(scene, sets), self.mdem.assembly(scene, sets), self.assemblies)
         old = self.runs.get(folder)
         if old is not None and old.digest != run.digest:
             raise StudyError("%s: two studies make this run folder with different scenes" % folder)

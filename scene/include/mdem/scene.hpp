@@ -88,6 +88,8 @@ std::string scene_parameters_markdown();
 /// The value of every key as TOML without comments (toml++'s formatting of the parsed to_toml
 /// text): a text that changes when a value does, and only then (cache keys).
 std::string scene_values(const Scene& s);
+/// The same without the tables ("output") and keys ("contact.alpha") listed in `drop`.
+std::string scene_values(const Scene& s, const std::vector<std::string>& drop);
 
 /// Every valid dotted key, in the order to_toml writes them.
 std::vector<std::string> scene_keys();
