@@ -553,7 +553,7 @@ double solid_fraction(const Scene& s) {
 std::vector<std::string> preset_overrides(const std::string& name) {
   if (name == "paper") return {};
   // 1e5 compression cycles instead of 3e5: every measure of docs/accuracy.md within the spread of
-  // three specimen seeds (peak 0.4 %, residual 0.8 %, epsv 0.06 pp, band 1.7 deg), 0.53x the cycles
+  // three specimen seeds (peak 1.3 %, residual 0.8 %, epsv 0.03 pp, band 0.6 deg), 0.40x the cycles
   if (name == "fast") return {"loading.cycles=100000"};
   throw SceneError("--preset", "--preset " + name + ": unknown preset; the presets are \"paper\" (the default) and "
                                                     "\"fast\" (loading.cycles = 1e5, see docs/accuracy.md)");

@@ -8,14 +8,11 @@ runs:
   alpha5_cycles1e5:  {scene: scenes/biaxial_alpha5.toml, set: {loading.cycles: 100000}}
   alpha5_cycles3e4:  {scene: scenes/biaxial_alpha5.toml, set: {loading.cycles: 30000}}
   alpha5_dt1.4e-5:   {scene: scenes/biaxial_alpha5.toml, set: {time.dt: 1.4e-5}}
-  alpha5_Rstar:      {scene: scenes/biaxial_alpha5.toml, set: {contact.rolling_lever: effective_radius}}
-  alpha1_Rstar:      {scene: scenes/biaxial_alpha1.toml, set: {contact.rolling_lever: effective_radius}}
-  alpha5_kr_half:    {scene: scenes/biaxial_alpha5.toml, set: {contact.kr: 350, contact.eta_r: 0.005}}
-  alpha5_klink3e7:   {scene: scenes/biaxial_alpha5.toml, set: {membrane.k_link: 3e7}}
   alpha5_mass4:      {scene: scenes/biaxial_alpha5.toml,
                       set: {specimen.density: 10400, membrane.density: 10400, time.dt: 2e-5, loading.cycles: 150000}}
   alpha5_mass16:     {scene: scenes/biaxial_alpha5.toml,
                       set: {specimen.density: 41600, membrane.density: 41600, time.dt: 4e-5, loading.cycles: 75000}}
+  alpha5_steps:      {scene: scenes/biaxial_alpha5.toml, set: {loading.mode: step_relax, loading.cycles: 100000}}
 seeds: [alpha5_seed2, alpha5_seed3]     # the noise floor (accuracy.py --seeds)
 chart:                                  # accuracy.py --variant LABEL=RUN
   "loading.cycles 1e5 (--preset fast)": alpha5_cycles1e5
@@ -23,7 +20,7 @@ chart:                                  # accuracy.py --variant LABEL=RUN
   "time.dt 1.4e-5 (1.4x, 0.95 of the limit)": alpha5_dt1.4e-5
   "mass x4, dt x2, cycles 1.5e5": alpha5_mass4
   "mass x16, dt x4, cycles 7.5e4": alpha5_mass16
-# compare_runs.py (reproduction.md's sensitivity table): paper runs by name, variants as sens/NAME
-table: [alpha5, sens/alpha5_Rstar, sens/alpha5_cycles1e5, sens/alpha5_cycles3e4, sens/alpha5_dt1.4e-5,
-        sens/alpha5_klink3e7, sens/alpha5_kr_half, sens/alpha5_mass16, sens/alpha5_mass4, sens/alpha5_seed2,
-        sens/alpha5_seed3, alpha1, sens/alpha1_Rstar]
+  "step_relax, 100 steps at the 1e5 speed": alpha5_steps
+# compare_runs.py: every run of the study, measured as reproduction.md measures (RUNS/sens/table.md)
+table: [alpha5, sens/alpha5_seed2, sens/alpha5_seed3, sens/alpha5_cycles1e5, sens/alpha5_cycles3e4,
+        sens/alpha5_dt1.4e-5, sens/alpha5_mass4, sens/alpha5_mass16, sens/alpha5_steps]
