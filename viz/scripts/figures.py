@@ -527,7 +527,7 @@ def run_figures(run, out, prefix):
     if len(stages) < 2:
         raise RuntimeError("%s: fewer than two stage snapshots" % run.path)
     final = stages[-1]
-    nums = {"run": os.path.relpath(run.path), "alpha": run.alpha, "final_eps11": final.eps11,
+    nums = {"run": run.name, "alpha": run.alpha, "final_eps11": final.eps11,
             "band": {k: run.band_json.get(k) for k in ("angle_deg", "inclination_deg", "thickness_d50",
                                                        "band_width_m", "d50_m", "centre_m", "contrast")}}
     paths = []
