@@ -80,12 +80,13 @@ void save_snapshot_frame(const OutputFolder& out, const System& sys, int snapsho
   save_frame(file, f);
 }
 
-/// The run folder's side of the biaxial test: the log (stdout and log.txt), the progress line and
-/// the signals while preparing; in the compression history.csv, the snapshots with their analysis
-/// frames, the evidence of a failure and the checkpoints.
+/// The run folder's side of the biaxial test: the log (stdout and log.txt), the progress line; in
+/// the preparation its checkpoints (and the signals); in the compression history.csv, the
+/// snapshots with their analysis frames, the evidence of a failure and the checkpoints.
 class RunFolder : public RunObserver {
  public:
-  RunFolder(Log& log, Progress& progress) : log_(log), progress_(progress) {}
+  RunFolder(Log& log, Progress& progress, Checkpointer& checkpoints, const RunOptions& opt)
+      : log_(log), progress_(progress), checkpoints_(&checkpoints), opt_(&opt) {}
 
   void log(const std::string& line) override { log_(line); }
   void progress(const std::string& phase, double fraction, double remaining, const std::string& detail,
@@ -94,19 +95,25 @@ class RunFolder : public RunObserver {
     progress_.show(phase, fraction, detail, cps);
   }
   void phase_done() override { progress_.done(); }
-  /// A signal while preparing: nothing to checkpoint yet (the reference assembly is cached once it
-  /// is ready), so stop at once.
-  void poll(const std::string& phase) override {
-    if (const int sig = interrupt_signal())
-      throw Interrupted(sig, format("interrupted by %s while preparing the reference assembly (%s): no "
-                                    "checkpoint yet; run it again (with --force)",
-                                    sig == SIGINT ? "SIGINT" : "SIGTERM", phase.c_str()));
+
+  /// The preparation begins (or goes on, having run `seconds_before` s before its checkpoint).
+  void prepare_from(double seconds_before) {
+    prep_start_ = Clock::now();
+    prep_before_ = seconds_before;
+  }
+  /// The seconds the preparation has run, all attempts together.
+  [[nodiscard]] double preparation_seconds() const { return prep_before_ + seconds_since(prep_start_); }
+  /// A checkpoint every output.checkpoint_every preparation cycles, and on a signal (then stop).
+  void after_preparation_cycle(System& sys, const PreparationState& s) override {
+    if (opt_->after_preparation_cycle) opt_->after_preparation_cycle(sys, s);
+    if (!checkpoints_->due(static_cast<std::int64_t>(sys.cycle))) return;
+    checkpoints_->save_preparation(sys, s, preparation_seconds(),
+                                   opt_->prepare_only ? "mdem prepare --resume" : "mdem run --resume");
   }
 
   /// Where the compression goes: from the loop state ls (a fresh run's or the checkpoint's).
-  void compress_into(const OutputFolder& out, History& history, Snapshots& snaps, Checkpointer& checkpoints,
-                     const LoopState& ls, const RunOptions& opt) {
-    out_ = &out, history_ = &history, snaps_ = &snaps, checkpoints_ = &checkpoints, ls_ = ls, opt_ = &opt;
+  void compress_into(const OutputFolder& out, History& history, Snapshots& snaps, const LoopState& ls) {
+    out_ = &out, history_ = &history, snaps_ = &snaps, ls_ = ls;
     snapshot_ = static_cast<int>(ls.snapshots);
   }
   void record(const System&, const Record& r) override {
@@ -139,12 +146,14 @@ class RunFolder : public RunObserver {
  private:
   Log& log_;
   Progress& progress_;
+  Checkpointer* checkpoints_;
+  const RunOptions* opt_;
+  Clock::time_point prep_start_ = Clock::now();
+  double prep_before_ = 0.0;  // s
   const OutputFolder* out_ = nullptr;
   History* history_ = nullptr;
   Snapshots* snaps_ = nullptr;
-  Checkpointer* checkpoints_ = nullptr;
   LoopState ls_;
-  const RunOptions* opt_ = nullptr;
   int snapshot_ = 0;  // number of the next snapshot (particles_NNNN.vtu, stages/frame_NNNN.bin)
 };
 
@@ -201,17 +210,23 @@ void write_reference_json(const OutputFolder& out, const System& sys, const Scen
   out.write_text("reference.json", js.str());
 }
 
-/// A fresh run up to the start of compression: the reference assembly (from the cache, or
-/// prepared and cached), reference.state, the compression set up (begin_compression).
-LoopState start_compression(System& sys, const Scene& sc, const RunOptions& opt, const ParticleFile* file,
-                            const std::string& file_hash, const OutputFolder& out, RunFolder& folder) {
+struct ReferenceAssembly {
+  bool from_cache = false;
+  double seconds = 0.0;  // s, to load or prepare it (all attempts of a resumed preparation)
+};
+
+/// A fresh run's (or a resumed preparation's) reference assembly: from the cache, or prepared
+/// (from the checkpoint's state `from`, if given) and cached; reference.state and .json; the
+/// preparation's checkpoint is then of no more use. A box or free specimen from a file starts as
+/// it is.
+ReferenceAssembly reference_assembly(System& sys, const Scene& sc, const RunOptions& opt, const ParticleFile* file,
+                                     const std::string& file_hash, const OutputFolder& out, RunFolder& folder,
+                                     const PreparationState* from, double seconds_before) {
   const std::string& bounds = sc.specimen.boundaries;
   const auto t_start = Clock::now();
-  // the reference assembly: from the cache, or prepared and cached (biaxial); a box or free
-  // specimen from a file starts as it is
   const fs::path cache_dir = reference_cache_dir(sc, opt.out);
   const fs::path cached = cache_dir / reference_cache_name(sc, file_hash);
-  bool from_cache = false;
+  ReferenceAssembly ref;
   if (bounds != "biaxial") {
     const auto [w, h] = add_discs(sys, *file, sc.specimen.density);
     if (bounds == "box") {
@@ -220,18 +235,19 @@ LoopState start_compression(System& sys, const Scene& sc, const RunOptions& opt,
     }
     folder.log(format("specimen: %zu discs from %s, %s", file->x.size(), sc.specimen.file.c_str(),
                       bounds == "box" ? format("in a rigid box %.4f m x %.4f m", w, h).c_str() : "no boundaries"));
-  } else if (fs::exists(cached)) {
+  } else if (!from && fs::exists(cached)) {
     try {
       load_state(cached, sys);
-      from_cache = true;
+      ref.from_cache = true;
       folder.log("reference assembly from the cache: " + cached.string());
     } catch (const std::exception& e) {
       folder.log(std::string("ignoring the cached reference assembly: ") + e.what());
       sys = scene_system(sc);
     }
   }
-  if (!from_cache && bounds == "biaxial") {
-    prepare_reference(sys, sc, file, folder);
+  if (!ref.from_cache && bounds == "biaxial") {
+    folder.prepare_from(seconds_before);
+    prepare_reference(sys, sc, file, folder, from);
     std::error_code ec;
     fs::create_directories(cache_dir, ec);
     try {
@@ -240,16 +256,26 @@ LoopState start_compression(System& sys, const Scene& sc, const RunOptions& opt,
     } catch (const std::exception& e) {
       folder.log(std::string("could not cache the reference assembly: ") + e.what());
     }
+    ref.seconds = folder.preparation_seconds();
+  } else {
+    ref.seconds = seconds_since(t_start);
   }
-  const double prep_seconds = seconds_since(t_start);
   save_state(out.path("reference.state"), sys, {});
-  if (bounds == "biaxial") write_reference_json(out, sys, sc, from_cache, prep_seconds, cached);
+  if (bounds == "biaxial") {
+    write_reference_json(out, sys, sc, ref.from_cache, ref.seconds, cached);
+    std::error_code ec;
+    if (!ref.from_cache) fs::remove(out.path("checkpoint.state"), ec);  // the preparation's
+  }
+  return ref;
+}
 
+/// The compression set up on the reference assembly (begin_compression): its loop variables.
+LoopState start_compression(System& sys, const Scene& sc, const ReferenceAssembly& ref, RunFolder& folder) {
   const CompressionStart cs = begin_compression(sys, sc);
   LoopState ls;
   static_cast<CompressionState&>(ls) = compression_state(sys, cs);
-  ls.reference_from_cache = from_cache;
-  ls.preparation_seconds = prep_seconds;
+  ls.reference_from_cache = ref.from_cache;
+  ls.preparation_seconds = ref.seconds;
   folder.log(format("compress: H0 = %.5f m, A0 = %.6f m^2, platen speed %.4g m/s each, %lld cycles to eps11 = %g, "
                     "%zu tracers",
                     ls.h0, ls.a0, 0.5 * ls.platen_speed, static_cast<long long>(sc.loading.cycles),
@@ -257,17 +283,31 @@ LoopState start_compression(System& sys, const Scene& sc, const RunOptions& opt,
   return ls;
 }
 
+/// What a checkpoint goes on with: the compression's loop variables, or a preparation's state.
+struct Resumed {
+  std::string phase;                       // the label "phase": a preparation phase or "compress"
+  LoopState loop;                          // compress
+  std::optional<PreparationState> prep;    // a preparation phase
+  double preparation_seconds = 0.0;        // s, the preparation's time before the checkpoint
+  bool prepare_only = false;               // written by mdem prepare
+  std::string particle_file;               // hash_hex of the particle file's bytes ("" for none)
+};
+
 /// A resumed run: its checkpoint into sys and the loop variables, after checking that it belongs
-/// to this run folder (its scene, its history.csv). Throws InputError; writes nothing.
-LoopState resume_state(System& sys, const RunOptions& opt) {
+/// to this run folder (its scene, its particle file, its history.csv). Throws InputError; writes
+/// nothing.
+Resumed resume_state(System& sys, const Scene& sc, const RunOptions& opt) {
   const fs::path dir = opt.out;
   const fs::path file = dir / "checkpoint.state";
   std::error_code ec;
   if (!fs::exists(file, ec)) {
     if (fs::exists(dir / "final.state", ec))
       throw InputError("--resume " + dir.string() + ": the run is complete (final.state is there, no checkpoint)");
+    if (fs::exists(dir / "reference.state", ec) && !fs::exists(dir / "history.csv", ec))
+      throw InputError("--resume " + dir.string() + ": the preparation is complete (reference.state is there, no "
+                       "checkpoint)");
     throw InputError("--resume " + dir.string() + ": no checkpoint.state (the run stopped before its first "
-                     "checkpoint in the compression phase); run it again with --force");
+                     "checkpoint); run it again with --force");
   }
   Checkpoint ck;
   try {
@@ -275,25 +315,50 @@ LoopState resume_state(System& sys, const RunOptions& opt) {
   } catch (const std::exception& e) {
     throw InputError(std::string("cannot resume: ") + e.what());
   }
-  const auto scene = ck.labels.find("scene");
-  if (scene == ck.labels.end())
-    throw InputError("cannot resume: checkpoint " + file.string() + " names no scene (not written by mdem run)");
-  const std::string changes = scene_changes(opt.scene_text, scene->second);
+  auto label = [&](const char* key) -> std::string {
+    const auto it = ck.labels.find(key);
+    if (it == ck.labels.end())
+      throw InputError("cannot resume: checkpoint " + file.string() + " names no " + key + " (not written by mdem run)");
+    return it->second;
+  };
+  const std::string changes = scene_changes(opt.scene_text, label("scene"));
   if (!changes.empty())
     throw InputError("cannot resume " + dir.string() + ": its scene.toml differs from the scene of the checkpoint: " +
                      changes + " (a run goes on with the scene it started with)");
-  LoopState ls;
+  Resumed r;
+  r.phase = label("phase");
+  r.particle_file = label("particle_file");
+  // a preparation goes on from the particle file's discs (and names its assembly after its bytes)
+  if (r.phase != "compress" && !sc.specimen.file.empty() && particle_file_hash(sc) != r.particle_file)
+    throw InputError("cannot resume " + dir.string() + ": specimen.file " + sc.specimen.file +
+                     " has changed since the checkpoint (the hash of its bytes is " + particle_file_hash(sc) +
+                     ", the checkpoint's " + r.particle_file + ")");
+  r.prepare_only = label("command") == "prepare";
+  if (opt.prepare_only && !r.prepare_only)
+    throw InputError("cannot resume " + dir.string() + " with mdem prepare: its checkpoint is of mdem run (resume it "
+                     "with mdem run --resume)");
+  if (r.phase != "compress") {
+    const int phase = phase_index(r.phase);
+    if (phase < 0) throw InputError("cannot resume from " + file.string() + ": unknown phase \"" + r.phase + "\"");
+    try {
+      r.prep = preparation_from_meta(ck.meta, phase);
+    } catch (const std::exception& e) {
+      throw InputError("cannot resume from " + file.string() + ": " + e.what());
+    }
+    r.preparation_seconds = ck.meta.contains("preparation_seconds") ? ck.meta.at("preparation_seconds") : 0.0;
+    return r;
+  }
   try {
-    ls = LoopState::from_meta(ck.meta);
+    r.loop = LoopState::from_meta(ck.meta);
   } catch (const std::exception& e) {
     throw InputError("cannot resume from " + file.string() + ": " + e.what());
   }
   const auto hist = ck.labels.find("history");
-  if (hist == ck.labels.end() || history_hash(dir / "history.csv", ls.history_bytes) != hist->second)
+  if (hist == ck.labels.end() || history_hash(dir / "history.csv", r.loop.history_bytes) != hist->second)
     throw InputError("cannot resume " + dir.string() + ": history.csv does not begin with the " +
-                     std::to_string(ls.history_bytes) + " bytes the checkpoint was written after (edited, "
+                     std::to_string(r.loop.history_bytes) + " bytes the checkpoint was written after (edited, "
                      "cut, or the checkpoint of another run)");
-  return ls;
+  return r;
 }
 
 struct RunTimes {
@@ -382,72 +447,53 @@ void check_boundaries(const Scene& sc, const RunOptions& opt) {
                      "(only \"biaxial\" has)");
 }
 
-}  // namespace
-
-std::string particle_file_hash(const Scene& sc) {
-  if (sc.specimen.file.empty()) return "";
-  std::ifstream in(sc.specimen.file, std::ios::binary);
-  if (!in) throw InputError("specimen.file: cannot read " + sc.specimen.file);
-  std::stringstream bytes;
-  bytes << in.rdbuf();
-  return hash_hex(bytes.str());
-}
-
-int run_scene(const Scene& sc, const RunOptions& opt) {
-  check_boundaries(sc, opt);
-  if (sc.run.threads > 0) omp_set_num_threads(static_cast<int>(sc.run.threads));
-
-  // everything that can be checked before writing anything (a resumed run was checked when it
-  // started; its discs are in the checkpoint)
-  std::unique_ptr<ParticleFile> file;
-  std::string file_hash;
-  if (!sc.specimen.file.empty() && !opt.resume) {
-    file = std::make_unique<ParticleFile>(read_particle_file(sc.specimen.file));
-    file_hash = particle_file_hash(sc);
-  }
-  if (!opt.resume) check_time_steps(sc, file.get());
-  System sys = scene_system(sc);
-  Checkpointer checkpoints(opt.out, sc.output.checkpoint_every, opt.scene_text);
-  LoopState ls;
-  if (opt.resume) {
-    ls = resume_state(sys, opt);  // refuses a bad checkpoint before anything is written
-    checkpoints.set_last_cycle(ls.cycle);
-  }
-  OutputFolder out = opt.resume ? OutputFolder::existing(opt.out) : OutputFolder(opt.out, opt.force);
-
-  Log log;
-  log.file.open(out.path("log.txt"), opt.resume ? std::ios::app : std::ios::trunc);
+/// The run in its folder (opened, log.txt open): the reference assembly (or a resumed
+/// preparation), then (not for mdem prepare) the compression from its start or its checkpoint.
+int run_in_folder(System& sys, const Scene& sc, const RunOptions& opt, const ParticleFile* file,
+                  const std::string& file_hash, const Resumed& resumed, LoopState ls, Checkpointer& checkpoints,
+                  const OutputFolder& out, Log& log) {
   Progress progress(opt.progress);
-  RunFolder folder(log, progress);
+  RunFolder folder(log, progress, checkpoints, opt);
   if (!opt.resume) out.write_text("scene.toml", opt.scene_text);
   log(format("mdem: %lld discs, alpha = %g, %d threads, kernel %s",
              static_cast<long long>(opt.resume ? sys.particles.size()
                                                : file ? file->x.size() : static_cast<std::size_t>(sc.specimen.count)),
              sc.contact.alpha, omp_get_max_threads(), sc.run.kernel.c_str()));
   const auto t_start = Clock::now();
-  if (!opt.resume) ls = start_compression(sys, sc, opt, file.get(), file_hash, out, folder);
-  if (opt.prepare_only) {  // mdem prepare: the reference assembly is cached and in the folder
-    std::ostringstream js;
-    js << toml::json_formatter{toml::table{{"reference", read_flat_json(out.path("reference.json"))},
-                                           {"scene", toml::parse(opt.scene_text)}}}
-       << '\n';
-    out.write_text("summary.json", js.str());
-    log(format("prepare: the reference assembly is in %s (and the cache)", out.path("reference.state").c_str()));
-    return 0;
+  const bool resume_compression = opt.resume && !resumed.prep;
+  if (!resume_compression) {
+    if (resumed.prep)
+      log(format("resume: the preparation from the checkpoint after preparation cycle %llu (%s, cycle %lld of the "
+                 "phase; %s)",
+                 static_cast<unsigned long long>(sys.cycle), phase_name(resumed.prep->phase),
+                 static_cast<long long>(resumed.prep->cycle), checkpoints.file().c_str()));
+    const ReferenceAssembly ref = reference_assembly(sys, sc, opt, file, file_hash, out, folder,
+                                                     resumed.prep ? &*resumed.prep : nullptr,
+                                                     resumed.preparation_seconds);
+    if (opt.prepare_only) {  // mdem prepare: the reference assembly is cached and in the folder
+      std::ostringstream js;
+      js << toml::json_formatter{toml::table{{"reference", read_flat_json(out.path("reference.json"))},
+                                             {"scene", toml::parse(opt.scene_text)}}}
+         << '\n';
+      out.write_text("summary.json", js.str());
+      log(format("prepare: the reference assembly is in %s (and the cache)", out.path("reference.state").c_str()));
+      return 0;
+    }
+    ls = start_compression(sys, sc, ref, folder);
   }
 
   // compression: the scene's law, platens at constant speed (or in steps)
   set_compression_laws(sys, sc);
-  if (opt.resume) {
+  if (resume_compression) {
     log(format("resume: from the checkpoint after compression cycle %lld of %lld (%s)", static_cast<long long>(ls.cycle),
                static_cast<long long>(sc.loading.cycles), checkpoints.file().c_str()));
     // history.csv and the .pvd series back to the checkpoint (resume_state checked the rows)
     fs::resize_file(out.path("history.csv"), static_cast<std::uintmax_t>(ls.history_bytes));
   }
-  History history(out.path("history.csv"), opt.resume);
+  History history(out.path("history.csv"), resume_compression);
   Snapshots snaps(out, sc.output.contacts);
-  if (opt.resume) snaps.resume(ls.snapshots, ls.last_snapshot_time);
-  folder.compress_into(out, history, snaps, checkpoints, ls, opt);
+  if (resume_compression) snaps.resume(ls.snapshots, ls.last_snapshot_time);
+  folder.compress_into(out, history, snaps, ls);
   const auto t_comp = Clock::now();
   CompressionState s = ls;
   const CompressionResult res = run_compression(sys, sc, s, folder);
@@ -469,6 +515,58 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
   std::error_code ec;
   fs::remove(checkpoints.file(), ec);
   return 0;
+}
+
+}  // namespace
+
+std::string particle_file_hash(const Scene& sc) {
+  if (sc.specimen.file.empty()) return "";
+  std::ifstream in(sc.specimen.file, std::ios::binary);
+  if (!in) throw InputError("specimen.file: cannot read " + sc.specimen.file);
+  std::stringstream bytes;
+  bytes << in.rdbuf();
+  return hash_hex(bytes.str());
+}
+
+int run_scene(const Scene& sc, const RunOptions& options) {
+  check_boundaries(sc, options);
+  if (sc.run.threads > 0) omp_set_num_threads(static_cast<int>(sc.run.threads));
+
+  // everything that can be checked before writing anything (a resumed run was checked when it
+  // started; its discs are in the checkpoint, a particle file must be the one it started with)
+  std::unique_ptr<ParticleFile> file;
+  std::string file_hash;
+  System sys = scene_system(sc);
+  Resumed resumed;
+  if (options.resume) {
+    resumed = resume_state(sys, sc, options);  // refuses a bad checkpoint first
+    file_hash = resumed.particle_file;
+  }
+  if (!sc.specimen.file.empty() && (!options.resume || resumed.prep)) {
+    file = std::make_unique<ParticleFile>(read_particle_file(sc.specimen.file));
+    file_hash = particle_file_hash(sc);
+  }
+  if (!options.resume) check_time_steps(sc, file.get());
+  RunOptions opt = options;
+  if (options.resume) opt.prepare_only = resumed.prepare_only;  // the folder says what it was made by
+  Checkpointer checkpoints(opt.out, sc.output.checkpoint_every, opt.scene_text,
+                           {{"command", opt.prepare_only ? "prepare" : "run"}, {"particle_file", file_hash}});
+  const bool resume_compression = opt.resume && !resumed.prep;
+  LoopState ls;
+  if (resume_compression) {
+    ls = resumed.loop;
+    checkpoints.set_last_cycle(ls.cycle);
+  }
+  OutputFolder out = opt.resume ? OutputFolder::existing(opt.out) : OutputFolder(opt.out, opt.force);
+
+  Log log;
+  log.file.open(out.path("log.txt"), opt.resume ? std::ios::app : std::ios::trunc);
+  try {
+    return run_in_folder(sys, sc, opt, file.get(), file_hash, resumed, ls, checkpoints, out, log);
+  } catch (const Interrupted& e) {
+    log(std::string("stopped: ") + e.what());
+    throw;
+  }
 }
 
 }  // namespace mdem

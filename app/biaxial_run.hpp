@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "mdem/biaxial/phases.hpp"
 #include "mdem/scene.hpp"
 #include "mdem/system.hpp"
 
@@ -25,6 +26,8 @@ struct RunOptions {
   bool prepare_only = false;          // stop once the reference assembly is ready (mdem prepare)
   // tests: called after each compression cycle's integration with the compression cycles done
   std::function<void(System&, std::int64_t)> after_cycle;
+  // tests: called after each preparation cycle's integration, before its checkpoint
+  std::function<void(System&, const PreparationState&)> after_preparation_cycle;
 };
 
 /// Raised for input the run cannot use (exit code 2); other std::exceptions are run failures.
@@ -33,8 +36,9 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Runs the scene (with opt.resume: goes on from the checkpoint in opt.out; the scene must be the
-/// one the run started with). Returns 0 on success; throws InputError, Interrupted
+/// Runs the scene (with opt.resume: goes on from the checkpoint in opt.out, of its preparation or
+/// its compression, as mdem run or mdem prepare wrote it; the scene must be the one the run started
+/// with). Returns 0 on success; throws InputError, Interrupted
 /// (checkpoint.hpp) or std::runtime_error.
 int run_scene(const Scene& scene, const RunOptions& opt);
 

@@ -104,19 +104,67 @@ LoopState LoopState::from_meta(const StateMeta& meta) {
 
 // ---------------------------------------------------------------------------------------------
 
-Checkpointer::Checkpointer(fs::path run_dir, std::int64_t every, std::string scene_text)
-    : dir_(std::move(run_dir)), every_(every), scene_(std::move(scene_text)) {}
+StateMeta preparation_meta(const PreparationState& s, double seconds) {
+  return {{"phase_cycle", static_cast<double>(s.cycle)},
+          {"phase_stable_checks", static_cast<double>(s.stable)},
+          {"servo_target", s.target},
+          {"preparation_seconds", seconds}};
+}
+
+PreparationState preparation_from_meta(const StateMeta& meta, int phase) {
+  auto get = [&](const char* key) {
+    const auto it = meta.find(key);
+    if (it == meta.end()) throw std::runtime_error(std::string("the checkpoint has no preparation variable ") + key);
+    return it->second;
+  };
+  auto count = [&](const char* key) {
+    const double v = get(key);
+    if (!(v >= 0 && v < 9.0e15 && v == std::floor(v)))
+      throw std::runtime_error(std::string("the checkpoint's preparation variable ") + key + " = " +
+                               format("%g", v) + " is not a count");
+    return static_cast<std::int64_t>(v);
+  };
+  PreparationState s;
+  s.phase = phase;
+  s.cycle = count("phase_cycle");
+  s.stable = count("phase_stable_checks");
+  s.target = get("servo_target");
+  return s;
+}
+
+Checkpointer::Checkpointer(fs::path run_dir, std::int64_t every, std::string scene_text, StateLabels labels)
+    : dir_(std::move(run_dir)), every_(every), scene_(std::move(scene_text)), labels_(std::move(labels)) {}
 
 void Checkpointer::save(const System& sys, const LoopState& ls) {
   check_finite(sys, "compress", " (compression cycle " + std::to_string(ls.cycle) + ")" + kept());
-  StateLabels labels{{"scene", scene_},
-                     {"history", history_hash(dir_ / "history.csv", ls.history_bytes)}};
+  StateLabels labels = labels_;
+  labels["scene"] = scene_;
+  labels["phase"] = "compress";
+  labels["history"] = history_hash(dir_ / "history.csv", ls.history_bytes);
   save_checkpoint(file(), sys, ls.to_meta(), labels);
   last_cycle_ = ls.cycle;
   if (const int sig = interrupt_signal())
     throw Interrupted(sig, std::string("interrupted by ") + (sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal") +
                                " after compression cycle " + std::to_string(ls.cycle) + ": checkpoint written to " +
                                file().string() + "; continue with: mdem run --resume " + dir_.string());
+}
+
+void Checkpointer::save_preparation(const System& sys, const PreparationState& s, double seconds,
+                                    const std::string& resume_command) {
+  const std::string phase = phase_name(s.phase);
+  const std::string where = format("preparation cycle %llu (%s, cycle %lld of the phase)",
+                                   static_cast<unsigned long long>(sys.cycle), phase.c_str(),
+                                   static_cast<long long>(s.cycle));
+  check_finite(sys, phase, " (" + where + ")");
+  StateLabels labels = labels_;
+  labels["scene"] = scene_;
+  labels["phase"] = phase;
+  save_checkpoint(file(), sys, preparation_meta(s, seconds), labels);
+  if (const int sig = interrupt_signal())
+    throw Interrupted(sig, std::string("interrupted by ") + (sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal") +
+                               " while preparing the reference assembly, after " + where +
+                               ": checkpoint written to " + file().string() + "; continue with: " + resume_command +
+                               " " + dir_.string());
 }
 
 std::string Checkpointer::kept() const {

@@ -1,12 +1,16 @@
-// What keeps a run from losing work: checkpoints of the compression loop (every
-// output.checkpoint_every cycles and on SIGINT/SIGTERM) and the loop variables they carry; a run
-// whose discs hold a NaN or an infinity stops before it spoils a checkpoint (check_finite,
-// mdem/biaxial/failures.hpp).
+// What keeps a run from losing work: checkpoints of the preparation's phases and of the
+// compression loop (every output.checkpoint_every cycles and on SIGINT/SIGTERM) and the loop
+// variables they carry; a run whose discs hold a NaN or an infinity stops before it spoils a
+// checkpoint (check_finite, mdem/biaxial/failures.hpp).
 //
 // A checkpoint is `<run>/checkpoint.state` (state_io.hpp: versioned, checksummed, written
-// atomically): the System exactly as it is between two cycles, the loop variables (LoopState),
-// the effective scene and a hash of history.csv as it was then. `mdem run --resume DIR` restores
-// all of it, cuts history.csv and the .pvd series back to the checkpoint and goes on; the
+// atomically): the System exactly as it is between two cycles, the loop variables (in the
+// preparation its PreparationState, mdem/biaxial/phases.hpp; in the compression LoopState), the
+// label "phase" (generate, compact, consolidate, relax or compress), the effective scene, the
+// command (run or prepare), the particle file's hash and, in the compression, a hash of
+// history.csv as it was then. `mdem run --resume DIR` restores all of it and goes on: a
+// preparation to its reference assembly (cached as an uninterrupted one's, byte for byte the same),
+// a compression after cutting history.csv and the .pvd series back to the checkpoint; the
 // history.csv and final.state it ends with are bit-identical to an uninterrupted run's.
 #pragma once
 
@@ -18,6 +22,7 @@
 
 #include "mdem/biaxial/compression.hpp"
 #include "mdem/biaxial/failures.hpp"
+#include "mdem/biaxial/phases.hpp"
 #include "mdem/system.hpp"
 #include "mdem/viz/state_io.hpp"
 
@@ -56,19 +61,32 @@ struct LoopState : CompressionState {
   static LoopState from_meta(const StateMeta& meta);
 };
 
+/// A preparation's checkpoint meta: its PreparationState and the seconds it had run (-).
+StateMeta preparation_meta(const PreparationState& s, double seconds);
+/// Throws std::runtime_error naming a missing or bad key. `phase` from the label "phase".
+PreparationState preparation_from_meta(const StateMeta& meta, int phase);
+
 /// Writes the checkpoints of one run folder.
 class Checkpointer {
  public:
-  /// every: compression cycles between checkpoints (0: only on a signal).
-  Checkpointer(std::filesystem::path run_dir, std::int64_t every, std::string scene_text);
+  /// every: cycles between checkpoints (0: only on a signal), counted from the start of the
+  /// preparation (System::cycle) in the preparation and from the start of the compression in it.
+  /// labels: stored in every checkpoint beside the scene and the phase (the command, the particle
+  /// file's hash).
+  Checkpointer(std::filesystem::path run_dir, std::int64_t every, std::string scene_text, StateLabels labels = {});
 
-  /// Whether to write one once `cycle` compression cycles are done (every N, or a signal came).
+  /// Whether to write one once `cycle` cycles are done (every N, or a signal came).
   [[nodiscard]] bool due(std::int64_t cycle) const {
     return (every_ > 0 && cycle % every_ == 0) || interrupt_signal() != 0;
   }
   /// Checks that sys is finite (NonFiniteError otherwise: the last good checkpoint stays), writes
   /// the checkpoint, then throws Interrupted if a signal came.
   void save(const System& sys, const LoopState& ls);
+  /// The same in the preparation: sys after preparation cycle sys.cycle, in state s, having run
+  /// `seconds` (s) since the preparation began. `resume_command`: how to go on ("mdem run
+  /// --resume" or "mdem prepare --resume").
+  void save_preparation(const System& sys, const PreparationState& s, double seconds,
+                        const std::string& resume_command);
 
   /// The compression cycle of the last checkpoint in the folder (-1: none yet).
   [[nodiscard]] std::int64_t last_cycle() const { return last_cycle_; }
@@ -81,6 +99,7 @@ class Checkpointer {
   std::filesystem::path dir_;
   std::int64_t every_;
   std::string scene_;
+  StateLabels labels_;
   std::int64_t last_cycle_ = -1;
 };
 

@@ -1,5 +1,5 @@
 // mdem: the command-line driver. `mdem run [SCENE] ...`, `mdem run --resume DIR`, `mdem prepare
-// [SCENE] ...`, `mdem check SCENE`, `mdem params`, `mdem analyse DIR`.
+// [SCENE] ...`, `mdem prepare --resume DIR`, `mdem check SCENE`, `mdem params`, `mdem analyse DIR`.
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
   run->add_option("--threads,-t", threads, "OpenMP threads (default: run.threads, 0 = all cores)");
   auto* force_opt = run->add_flag("--force,-f", opt.force, "Replace an existing run folder");
   run->add_option("--resume,-r", resume,
-                  "Continue the interrupted run in DIR from its checkpoint, with the scene in DIR/scene.toml")
+                  "Continue the interrupted run (or preparation) in DIR from its checkpoint, with the scene in "
+                  "DIR/scene.toml")
       ->excludes(scene_opt)
       ->excludes(out_opt)
       ->excludes(set_opt)
@@ -48,11 +49,19 @@ int main(int argc, char** argv) {
   std::vector<std::string> prepare_sets;
   bool prepare_force = false;
   int prepare_threads = -1;
-  prepare->add_option("scene", prepare_file, "Scene file (TOML); none: the built-in default scene");
-  prepare->add_option("--out,-o", prepare_out, "Folder to write")->capture_default_str();
-  prepare->add_option("--set,-s", prepare_sets, "Override a scene value, KEY=VALUE (TOML value), repeatable");
+  std::string prepare_resume;
+  auto* prepare_scene = prepare->add_option("scene", prepare_file, "Scene file (TOML); none: the built-in default scene");
+  auto* prepare_out_opt = prepare->add_option("--out,-o", prepare_out, "Folder to write")->capture_default_str();
+  auto* prepare_set = prepare->add_option("--set,-s", prepare_sets, "Override a scene value, KEY=VALUE (TOML value), repeatable");
   prepare->add_option("--threads,-t", prepare_threads, "OpenMP threads (default: run.threads, 0 = all cores)");
-  prepare->add_flag("--force,-f", prepare_force, "Replace an existing folder");
+  auto* prepare_force_opt = prepare->add_flag("--force,-f", prepare_force, "Replace an existing folder");
+  prepare->add_option("--resume,-r", prepare_resume,
+                      "Continue the interrupted preparation in DIR from its checkpoint, with the scene in DIR/scene.toml")
+      ->excludes(prepare_scene)
+      ->excludes(prepare_out_opt)
+      ->excludes(prepare_set)
+      ->excludes(prepare_force_opt)
+      ->type_name("DIR");
   prepare->add_flag("--quiet,-q", quiet, "No progress line");
 
   auto* check = app.add_subcommand("check", "Validate a scene without running it");
@@ -109,6 +118,7 @@ int main(int argc, char** argv) {
       threads = prepare_threads;
       opt.force = prepare_force;
       opt.prepare_only = true;
+      resume = prepare_resume;
     }
     if (!preset.empty()) {
       std::vector<std::string> p = mdem::preset_overrides(preset);

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <csignal>
 #include <limits>
+#include <map>
+#include <optional>
 
 #include "app_support.hpp"
 #include "biaxial_run.hpp"
@@ -174,7 +176,7 @@ TEST(Resume, BadCheckpointsAndChangedScenesAreRefusedAndNothingIsWritten) {
          b[8] = 9;
          write_file(d / "checkpoint.state", b);
        },
-       "format version 9, this mdem reads version 2"},
+       "format version 9, this mdem reads version 3"},
       {"changed scene",
        [&](const fs::path& d) {
          std::string s = slurp(d / "scene.toml");
@@ -263,27 +265,211 @@ TEST(Resume, NonFiniteValueStopsTheRunNamingDiscCycleAndQuantityAndKeepsTheLastG
   }
 }
 
-// A signal while the reference assembly is being prepared stops the run at once (there is nothing
-// to checkpoint yet) with an Interrupted error that says so.
-TEST(Resume, SignalWhilePreparingStopsAtOnce) {
-  const fs::path dir = fresh_dir("resume_prep");
+// ---- the preparation
+
+namespace {
+
+struct PhaseCycle {
+  int phase;
+  std::int64_t cycle;
+};
+
+// The small scene's preparation (mdem prepare, one thread) into out with its own cache (nothing
+// from any other test's), checkpoint_every cycles between checkpoints; `at`, if given, sends
+// itself SIGINT after that cycle of that phase.
+int prepare_small(const fs::path& out, const fs::path& cache, std::int64_t checkpoint_every,
+                  std::optional<PhaseCycle> at, std::map<int, std::int64_t>* cycles = nullptr, bool resume = false) {
   const Scene sc = load_scene(source_dir() / "scenes" / "small_biaxial.toml",
-                              {"run.cache=\"" + (dir / "cache").string() + "\""});
+                              {"run.cache=\"" + cache.string() + "\"", "run.threads=1",
+                               "output.checkpoint_every=" + std::to_string(checkpoint_every)});
+  RunOptions opt;
+  opt.out = out;
+  opt.progress = 0;
+  opt.scene_text = to_toml(sc);
+  opt.prepare_only = true;
+  opt.resume = resume;
+  opt.after_preparation_cycle = [&](System&, const PreparationState& s) {
+    if (cycles) (*cycles)[s.phase] = s.cycle;
+    if (at && s.phase == at->phase && s.cycle == at->cycle) request_interrupt(SIGINT);
+  };
+  return run_scene(sc, opt);
+}
+
+}  // namespace
+
+// The preparation stopped (as by SIGINT) in the middle of each of its phases writes a checkpoint
+// of that phase and cycle and caches nothing (it also wrote one every 700 cycles: checkpoints do
+// not change the preparation); resumed, it ends with a reference.state and a cached assembly byte for byte those
+// of a preparation never stopped; log.txt tells the stop and the resume. A changed scene (here
+// run.cache) is refused, and nothing is written.
+TEST(ResumePreparation, StoppedInEachPhaseItResumesToTheSameReferenceAssembly) {
+  const fs::path dir = fresh_dir("resume_phases");
+  std::map<int, std::int64_t> cycles;  // the cycles of each phase of the uninterrupted preparation
+  ASSERT_EQ(prepare_small(dir / "whole", dir / "cache_whole", 0, std::nullopt, &cycles), 0);
+  const std::string whole = slurp(dir / "whole" / "reference.state");
+  ASSERT_EQ(cycles.size(), 4u);
+  std::cout << "[ preparation cycles ] generate " << cycles[0] << ", compact " << cycles[1] << ", consolidate "
+            << cycles[2] << ", relax " << cycles[3] << '\n';
+  EXPECT_EQ(cycles[0], table1_scene().preparation.growth_cycles);  // the growth, then each settle to equilibrium
+  for (int phase = PreparationState::generate; phase <= PreparationState::relax; ++phase) {
+    SCOPED_TRACE(phase_name(phase));
+    const fs::path out = dir / phase_name(phase);
+    const fs::path cache = dir / (std::string("cache_") + phase_name(phase));
+    const std::int64_t at = cycles[phase] / 2 + 1;  // not a multiple of anything
+    EXPECT_THROW(prepare_small(out, cache, 700, PhaseCycle{phase, at}), Interrupted);
+    request_interrupt(0);
+    ASSERT_TRUE(fs::exists(out / "checkpoint.state"));
+    EXPECT_FALSE(fs::exists(out / "reference.state"));
+    EXPECT_FALSE(fs::exists(cache)) << "nothing cached before the assembly is ready";
+    System probe;
+    const Checkpoint ck = load_checkpoint(out / "checkpoint.state", probe);
+    EXPECT_EQ(ck.labels.at("phase"), phase_name(phase));
+    EXPECT_EQ(ck.labels.at("command"), "prepare");
+    EXPECT_EQ(ck.meta.at("phase_cycle"), static_cast<double>(at));
+    EXPECT_EQ(probe.membranes.size(), phase >= PreparationState::consolidate ? 2u : 0u);
+    if (phase == PreparationState::consolidate) {
+      // a changed scene is refused, run.cache too, and the folder is left as it was
+      const fs::path bad = dir / "bad";
+      fs::copy(out, bad, fs::copy_options::recursive);
+      std::string sc = slurp(bad / "scene.toml");
+      const auto c = sc.find(cache.string());
+      ASSERT_NE(c, std::string::npos);
+      sc.replace(c, cache.string().size(), (dir / "elsewhere").string());
+      write_file(bad / "scene.toml", sc);
+      const auto before = snapshot(bad);
+      const Result r = run_mdem({"run", "--resume", bad.string(), "--quiet"}, dir);
+      EXPECT_EQ(r.code, 2) << r.err;
+      EXPECT_NE(r.err.find("run.cache = \"" + (dir / "elsewhere").string() + "\" (the checkpoint's run: \"" +
+                           cache.string() + "\")"),
+                std::string::npos)
+          << r.err;
+      EXPECT_TRUE(snapshot(bad) == before) << "the folder changed";
+      EXPECT_FALSE(fs::exists(dir / "elsewhere"));
+    }
+    ASSERT_EQ(prepare_small(out, cache, 700, std::nullopt, nullptr, true), 0);
+    EXPECT_TRUE(slurp(out / "reference.state") == whole) << "reference.state differs";
+    EXPECT_TRUE(slurp(cache / reference_cache_name(load_scene(out / "scene.toml", {}))) == whole)
+        << "the cached assembly differs";
+    EXPECT_FALSE(fs::exists(out / "checkpoint.state")) << "a complete preparation keeps no checkpoint";
+    const std::string log = slurp(out / "log.txt");
+    const std::string where = "preparation cycle " + std::to_string(static_cast<std::uint64_t>(probe.cycle)) + " (" +
+                              phase_name(phase) + ", cycle " + std::to_string(at) + " of the phase";
+    EXPECT_NE(log.find("stopped: interrupted by SIGINT while preparing the reference assembly, after " + where),
+              std::string::npos)
+        << log;
+    EXPECT_NE(log.find("resume: the preparation from the checkpoint after " + where), std::string::npos) << log;
+  }
+  fs::remove_all(dir);
+}
+
+// mdem run killed with SIGKILL while it consolidates (just after a checkpoint of that phase):
+// `mdem run --resume` finishes the preparation, caches the assembly and runs the compression; its
+// reference.state, history.csv and final.state are byte for byte those of a run never stopped.
+// mdem prepare stopped by SIGTERM writes its checkpoint, says how to go on and exits with 143;
+// `mdem run --resume` of its folder finishes it as the preparation it was (no compression).
+TEST(ResumePreparation, KilledWithSigkillOrStoppedBySigtermItResumesBitIdentically) {
+  const fs::path dir = fresh_dir("resume_prep_kill");
+  auto run_args = [&](const fs::path& out, const fs::path& cache, std::int64_t every) {
+    return std::vector<std::string>{"run", (source_dir() / "scenes" / "small_biaxial.toml").string(), "--out",
+                                    out.string(), "--set", "run.cache=\"" + cache.string() + "\"", "--set",
+                                    "loading.cycles=2000", "--set", "output.checkpoint_every=" + std::to_string(every),
+                                    "--threads", "1", "--quiet"};
+  };
+  const Result w = run_mdem(run_args(dir / "whole", dir / "cache_whole", 0), dir);
+  ASSERT_EQ(w.code, 0) << w.err;
+
+  // SIGKILL
+  const fs::path out = dir / "killed";
+  const pid_t pid = spawn_mdem(run_args(out, dir / "cache_killed", 1000), dir / "o1", dir / "e1");
+  int code = -1;
+  // the compaction is over; then the next checkpoint is the consolidation's
+  ASSERT_TRUE(wait_for([&] { return slurp(out / "log.txt").find("compact: frame") != std::string::npos ||
+                                    child_done(pid, &code); }, 120));
+  ASSERT_EQ(code, -1) << "it ended before the consolidation: " << slurp(dir / "e1");
+  const std::string compact_checkpoint = slurp(out / "checkpoint.state");
+  ASSERT_TRUE(wait_for([&] { return slurp(out / "checkpoint.state") != compact_checkpoint || child_done(pid, &code); },
+                       120));
+  ::kill(pid, SIGKILL);
+  EXPECT_EQ(wait_child(pid), 128 + SIGKILL);
+  ASSERT_EQ(code, -1) << "it ended before a checkpoint of the consolidation: " << slurp(dir / "e1");
+  EXPECT_FALSE(fs::exists(out / "reference.state")) << "killed before the assembly was ready";
+  {
+    System probe;
+    EXPECT_EQ(load_checkpoint(out / "checkpoint.state", probe).labels.at("phase"), "consolidate");
+  }
+  const Result r = run_mdem({"run", "--resume", out.string(), "--quiet"}, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(slurp(out / "log.txt").find("resume: the preparation from the checkpoint after preparation cycle"),
+            std::string::npos);
+  EXPECT_TRUE(slurp(out / "reference.state") == slurp(dir / "whole" / "reference.state")) << "reference.state differs";
+  expect_same_run(dir / "whole", out);
+
+  // SIGTERM to mdem prepare
+  const fs::path prep = dir / "stopped";
+  const pid_t p2 = spawn_mdem({"prepare", (source_dir() / "scenes" / "small_biaxial.toml").string(), "--out",
+                               prep.string(), "--set", "run.cache=\"" + (dir / "cache_stopped").string() + "\"",
+                               "--set", "output.checkpoint_every=0", "--threads", "1", "--quiet"},
+                              dir / "o2", dir / "e2");
+  code = -1;
+  ASSERT_TRUE(wait_for([&] { return slurp(prep / "log.txt").find("compact: frame") != std::string::npos ||
+                                    child_done(p2, &code); }, 120));
+  ASSERT_EQ(code, -1) << "it ended before the signal: " << slurp(dir / "e2");
+  ::kill(p2, SIGTERM);
+  EXPECT_EQ(wait_child(p2), 128 + SIGTERM);
+  const std::string err = slurp(dir / "e2");
+  EXPECT_NE(err.find("interrupted by SIGTERM while preparing the reference assembly, after preparation cycle"),
+            std::string::npos)
+      << err;
+  EXPECT_NE(err.find("continue with: mdem prepare --resume " + prep.string()), std::string::npos) << err;
+  EXPECT_NE(slurp(prep / "log.txt").find("stopped: interrupted by SIGTERM"), std::string::npos);
+  ASSERT_TRUE(fs::exists(prep / "checkpoint.state"));
+  EXPECT_FALSE(fs::exists(prep / "reference.state"));
+  const Result r2 = run_mdem({"run", "--resume", prep.string(), "--quiet"}, dir);
+  ASSERT_EQ(r2.code, 0) << r2.err;
+  EXPECT_TRUE(slurp(prep / "reference.state") == slurp(dir / "whole" / "reference.state")) << "reference.state differs";
+  EXPECT_TRUE(fs::exists(prep / "summary.json"));
+  EXPECT_FALSE(fs::exists(prep / "history.csv")) << "a preparation, resumed, is still a preparation";
+  EXPECT_FALSE(fs::exists(prep / "checkpoint.state"));
+  fs::remove_all(dir);
+}
+
+// A particle file's preparation goes on from the file's discs: a file that changed since the
+// checkpoint is refused, naming it.
+TEST(ResumePreparation, AChangedParticleFileIsRefused) {
+  const fs::path dir = fresh_dir("resume_prep_file");
+  std::string csv = "x,y,r\n";
+  for (int j = 0; j < 16; ++j)
+    for (int i = 0; i < 10; ++i)
+      csv += std::to_string(0.005 + 0.0101 * i) + "," + std::to_string(0.005 + 0.0101 * j) + ",0.005\n";
+  const fs::path f = dir / "lattice.csv";
+  write_file(f, csv);
+  const Scene sc = load_scene("", {"specimen.file=\"" + f.string() + "\"", "run.cache=\"" + (dir / "cache").string() + "\""});
   RunOptions opt;
   opt.out = dir / "out";
   opt.progress = 0;
   opt.scene_text = to_toml(sc);
-  request_interrupt(SIGTERM);
+  request_interrupt(SIGTERM);  // before the first cycle: it stops after it
   try {
     run_scene(sc, opt);
     ADD_FAILURE() << "not interrupted";
   } catch (const Interrupted& e) {
     EXPECT_EQ(e.signal(), SIGTERM);
-    EXPECT_NE(std::string(e.what()).find("while preparing the reference assembly (generate)"), std::string::npos)
+    // a particle file's discs do not grow: the first cycle is the compaction's
+    EXPECT_NE(std::string(e.what()).find("after preparation cycle 1 (compact, cycle 1 of the phase)"), std::string::npos)
         << e.what();
   }
   request_interrupt(0);
-  EXPECT_FALSE(fs::exists(opt.out / "checkpoint.state"));
+  ASSERT_TRUE(fs::exists(opt.out / "checkpoint.state"));
+  const auto before = snapshot(opt.out);
+  // mdem prepare --resume of mdem run's checkpoint is refused too
+  const Result p = run_mdem({"prepare", "--resume", opt.out.string(), "--quiet"}, dir);
+  EXPECT_EQ(p.code, 2) << p.err;
+  EXPECT_NE(p.err.find("its checkpoint is of mdem run"), std::string::npos) << p.err;
+  write_file(f, csv + "0.5,0.5,0.005\n");
+  const Result r = run_mdem({"run", "--resume", opt.out.string(), "--quiet"}, dir);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("specimen.file " + f.string() + " has changed since the checkpoint"), std::string::npos) << r.err;
+  EXPECT_TRUE(snapshot(opt.out) == before);
   fs::remove_all(dir);
 }
 
@@ -307,13 +493,22 @@ TEST(Checkpoint, RestoresASystemExactly) {
   }
   a.params.specimen.alpha = 1.0;
   a.params.skin = 2e-4;  // rebuilds every few cycles
+  a.params.local_damping = 0.1;
   a.walls = frame_walls(0.15, 0.15, a.params.specimen, a.params.specimen);
   for (int c = 0; c < 777; ++c) a.step();
   const fs::path dir = fresh_dir("ckpt_exact");
   save_checkpoint(dir / "c.state", a, {{"answer", 42.0}}, {{"scene", "x"}});
-  System b;
-  b.params = a.params;
+  System b;  // the scene's part of the params; the phase's (laws, step, local damping) come with the checkpoint
+  b.params.skin = a.params.skin;
+  b.params.kernel = a.params.kernel;
+  b.params.reorder = a.params.reorder;
+  b.params.pairs = a.params.pairs;
   const Checkpoint ck = load_checkpoint(dir / "c.state", b);
+  EXPECT_EQ(b.params.specimen.alpha, 1.0);
+  EXPECT_EQ(b.params.specimen.kn, a.params.specimen.kn);
+  EXPECT_EQ(b.params.boundary.kn, a.params.boundary.kn);
+  EXPECT_EQ(b.params.dt, a.params.dt);
+  EXPECT_EQ(b.params.local_damping, 0.1);
   EXPECT_EQ(ck.meta.at("answer"), 42.0);
   EXPECT_EQ(ck.labels.at("scene"), "x");
   const std::uint64_t rebuilds_a = a.rebuilds;

@@ -426,7 +426,7 @@ struct Recorder : RunObserver {
   std::vector<Record> rows;
   std::vector<int> stages;
   std::int64_t cycles_seen = 0, last_cycle = 0;
-  std::string stop_in;  // poll throws in this phase
+  std::string stop_in;  // after_preparation_cycle throws in this phase
   void log(const std::string& line) override { lines.push_back(line); }
   void progress(const std::string& phase, double fraction, double remaining, const std::string&, double) override {
     if (progress_phases.empty() || progress_phases.back() != phase) progress_phases.push_back(phase);
@@ -434,8 +434,8 @@ struct Recorder : RunObserver {
     EXPECT_LE(fraction, 1.0);
     EXPECT_GE(remaining, 0.0);
   }
-  void poll(const std::string& phase) override {
-    if (phase == stop_in) throw std::runtime_error("stopped in " + phase);
+  void after_preparation_cycle(System&, const PreparationState& s) override {
+    if (phase_name(s.phase) == stop_in) throw std::runtime_error("stopped in " + stop_in);
   }
   void record(const System&, const Record& r) override { rows.push_back(r); }
   void snapshot(const System&, const Record&, int stage) override { stages.push_back(stage); }
@@ -446,7 +446,7 @@ struct Recorder : RunObserver {
   }
 };
 
-TEST(BiaxialPhases, ThePreparationEndsInEquilibriumAtP0AndThePollStopsIt) {
+TEST(BiaxialPhases, ThePreparationEndsInEquilibriumAtP0AndTheObserverStopsIt) {
   const Scene sc = small_scene();
   const double p0 = sc.loading.confining_pressure;
   System sys = scene_system(sc);
@@ -469,7 +469,7 @@ TEST(BiaxialPhases, ThePreparationEndsInEquilibriumAtP0AndThePollStopsIt) {
   EXPECT_LT(ref.measures.unbalanced_ratio, sc.preparation.unbalanced_tolerance);
   EXPECT_GT(ref.stats.solid_fraction, 0.8);
   EXPECT_LT(ref.stats.solid_fraction, 0.9);
-  // a poll that throws stops the preparation there
+  // an observer that throws at the end of a cycle stops the preparation there
   System again = scene_system(sc);
   Recorder stop;
   stop.stop_in = "consolidate";

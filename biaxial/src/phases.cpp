@@ -25,18 +25,34 @@ void stop_walls(System& sys) {
 }
 }  // namespace
 
-bool settle(System& sys, const Scene& sc, bool membranes, std::int64_t max_cycles, const std::string& phase,
-            RunObserver& obs) {
+const char* phase_name(int phase) {
+  static const char* const names[] = {"generate", "compact", "consolidate", "relax"};
+  return phase >= 0 && phase < 4 ? names[phase] : "?";
+}
+
+int phase_index(const std::string& name) {
+  for (int k = 0; k < 4; ++k)
+    if (name == phase_name(k)) return k;
+  return -1;
+}
+
+bool settle(System& sys, const Scene& sc, bool membranes, std::int64_t max_cycles, int phase_id, RunObserver& obs,
+            const PreparationState* from) {
+  const std::string phase = phase_name(phase_id);
   const double p0 = sc.loading.confining_pressure;
   const Equilibrium criterion = equilibrium_criterion(sc, membranes);
-  std::int64_t ok = 0;
-  const auto t0 = Clock::now();
   // the servo acts on the boundary loads every cycle; with membranes its target is corrected at
   // each check (corrected_target)
-  double target = p0;
-  for (std::int64_t c = 1; c <= max_cycles; ++c) {
+  PreparationState st;
+  st.phase = phase_id;
+  st.target = p0;
+  if (from) st = *from;
+  std::int64_t& ok = st.stable;
+  double& target = st.target;
+  const std::int64_t c0 = st.cycle;
+  const auto t0 = Clock::now();
+  for (std::int64_t c = c0 + 1; c <= max_cycles; ++c) {
     compute_forces_checked(sys, phase, "");
-    obs.poll(phase);
     servo_walls(sys, !membranes, target, sc.preparation.servo_gain, sc.preparation.max_wall_speed);
     if (c % sc.preparation.check_every == 0) {
       check_finite(sys, phase);
@@ -50,7 +66,7 @@ bool settle(System& sys, const Scene& sc, bool membranes, std::int64_t max_cycle
       obs.progress(phase, static_cast<double>(c) / static_cast<double>(max_cycles), static_cast<double>(max_cycles - c),
                    format("s11/p0 %.4f s22/p0 %.4f platen/p0 %.4f unbal %.1e", m.sigma(1, 1) / p0,
                           m.sigma(0, 0) / p0, m.platen_stress / p0, m.unbalanced_ratio),
-                   static_cast<double>(c) / std::max(seconds_since(t0), 1e-9));
+                   static_cast<double>(c - c0) / std::max(seconds_since(t0), 1e-9));
       if (!std::isfinite(m.sigma.sum()))
         throw std::runtime_error(format("%s: a stress is not finite at cycle %llu", phase.c_str(),
                                         static_cast<unsigned long long>(sys.cycle)));
@@ -72,6 +88,8 @@ bool settle(System& sys, const Scene& sc, bool membranes, std::int64_t max_cycle
       }
     }
     sys.integrate();
+    st.cycle = c;
+    obs.after_preparation_cycle(sys, st);
   }
   obs.phase_done();
   const BiaxialMeasures m = measure_biaxial(sys);
@@ -83,70 +101,86 @@ bool settle(System& sys, const Scene& sc, bool membranes, std::int64_t max_cycle
   return false;
 }
 
-void generate(System& sys, const Scene& sc, const DiscSet* given, RunObserver& obs) {
+void generate(System& sys, const Scene& sc, const DiscSet* given, RunObserver& obs, const PreparationState* from) {
   DiscSet d;
-  double frame_w = sc.specimen.width, frame_h = sc.specimen.height;
-  if (given) {
-    std::tie(frame_w, frame_h) = add_discs(sys, *given, sc.specimen.density);
-    d.r = given->r;
-    obs.log(format("specimen: %zu discs from %s, frame %.4f m x %.4f m (their bounding box)", d.r.size(),
-                   sc.specimen.file.c_str(), frame_w, frame_h));
+  if (from) {
+    // resumed in the growth: sys is the checkpoint's (discs, walls, laws, time step); the full
+    // radii are the generator's, drawn again from the seed (a particle file's discs do not grow)
+    d.r = given ? given->r : random_discs(specimen_spec(sc)).r;
   } else {
-    const SpecimenSpec spec = specimen_spec(sc);
-    frame_w = spec.width;
-    frame_h = spec.height;
-    d = random_discs(spec);
-    for (std::size_t k = 0; k < d.r.size(); ++k) sys.particles.add(d.x[k], d.y[k], d.r[k], sc.specimen.density);
+    double frame_w = sc.specimen.width, frame_h = sc.specimen.height;
+    if (given) {
+      std::tie(frame_w, frame_h) = add_discs(sys, *given, sc.specimen.density);
+      d.r = given->r;
+      obs.log(format("specimen: %zu discs from %s, frame %.4f m x %.4f m (their bounding box)", d.r.size(),
+                     sc.specimen.file.c_str(), frame_w, frame_h));
+    } else {
+      const SpecimenSpec spec = specimen_spec(sc);
+      frame_w = spec.width;
+      frame_h = spec.height;
+      d = random_discs(spec);
+      for (std::size_t k = 0; k < d.r.size(); ++k) sys.particles.add(d.x[k], d.y[k], d.r[k], sc.specimen.density);
+    }
+    sys.params.dt = preparation_dt(sc, sys.particles);
+    ContactParams prep = specimen_law(sc);
+    prep.mu = sc.preparation.friction;
+    prep.alpha = 0.0;
+    prep.moment_cohesion = 0.0;
+    ContactParams prep_platen = platen_law(sc);
+    prep_platen.mu = sc.preparation.friction;
+    prep_platen.alpha = 0.0;  // the reference assembly serves every alpha, the platens' too
+    sys.params.specimen = prep;
+    sys.params.boundary = smooth_law(sc);
+    sys.params.local_damping = sc.preparation.local_damping;
+    sys.walls = frame_walls(frame_w, frame_h, prep_platen, smooth_law(sc));
+    if (!given)
+      obs.log(format("generate: %zu discs placed at random in %.3f m x %.3f m at %.2f x their radii (seed %lld), "
+                     "time step %.3g s",
+                     d.r.size(), frame_w, frame_h, sc.preparation.initial_scale,
+                     static_cast<long long>(sc.specimen.seed), sys.params.dt));
   }
-  sys.params.dt = preparation_dt(sc, sys.particles);
-  ContactParams prep = specimen_law(sc);
-  prep.mu = sc.preparation.friction;
-  prep.alpha = 0.0;
-  prep.moment_cohesion = 0.0;
-  ContactParams prep_platen = platen_law(sc);
-  prep_platen.mu = sc.preparation.friction;
-  prep_platen.alpha = 0.0;  // the reference assembly serves every alpha, the platens' too
-  sys.params.specimen = prep;
-  sys.params.boundary = smooth_law(sc);
-  sys.params.local_damping = sc.preparation.local_damping;
-  sys.walls = frame_walls(frame_w, frame_h, prep_platen, smooth_law(sc));
-  if (!given)
-    obs.log(format("generate: %zu discs placed at random in %.3f m x %.3f m at %.2f x their radii (seed %lld), "
-                   "time step %.3g s",
-                   d.r.size(), frame_w, frame_h, sc.preparation.initial_scale,
-                   static_cast<long long>(sc.specimen.seed), sys.params.dt));
 
   // radius growth in the rigid frame (walls fixed); a particle file's discs are taken as they are
   const double s0 = given ? 1.0 : sc.preparation.initial_scale;
   const std::int64_t g = given ? 0 : sc.preparation.growth_cycles;
   double r_max = 0;
   for (double r : d.r) r_max = std::max(r_max, r);
+  auto scale_at = [&](std::int64_t c) { return s0 + (1.0 - s0) * static_cast<double>(c) / static_cast<double>(g); };
   double scale = s0;
   auto set_scale = [&](double s) {
     for (std::size_t k = 0; k < sys.particles.size(); ++k) sys.particles.radius[k] = s * d.r[sys.particles.id[k]];
     sys.note_radius_growth((s - scale) * r_max);
     scale = s;
   };
-  set_scale(s0);
+  PreparationState st;
+  st.phase = PreparationState::generate;
+  if (from) {
+    st = *from;
+    scale = scale_at(st.cycle);  // the radii are the checkpoint's, and so is the growth noted since the rebuild
+  } else {
+    set_scale(s0);
+  }
+  const std::int64_t c0 = st.cycle;
   const auto tg = Clock::now();
-  for (std::int64_t c = 1; c <= g; ++c) {
-    set_scale(s0 + (1.0 - s0) * static_cast<double>(c) / static_cast<double>(g));
+  for (std::int64_t c = c0 + 1; c <= g; ++c) {
+    set_scale(scale_at(c));
     compute_forces_checked(sys, "generate", "");
     sys.integrate();
-    obs.poll("generate");
+    st.cycle = c;
+    obs.after_preparation_cycle(sys, st);
     if (c % 1000 == 0) {
       check_finite(sys, "generate");
       obs.progress("generate", static_cast<double>(c) / static_cast<double>(g), static_cast<double>(g - c),
-                   "radius growth", static_cast<double>(c) / seconds_since(tg));
+                   "radius growth", static_cast<double>(c - c0) / seconds_since(tg));
     }
   }
   set_scale(1.0);
   obs.phase_done();
 }
 
-void compact(System& sys, const Scene& sc, RunObserver& obs) {
+void compact(System& sys, const Scene& sc, RunObserver& obs, const PreparationState* from) {
   // the four rigid walls under servo control
-  settle(sys, sc, false, sc.preparation.max_cycles, "compact", obs);
+  settle(sys, sc, false, sc.preparation.max_cycles, PreparationState::compact, obs, from);
   const BiaxialMeasures m = measure_biaxial(sys);
   double solid = 0;
   for (std::size_t k = 0; k < sys.particles.size(); ++k)
@@ -155,34 +189,39 @@ void compact(System& sys, const Scene& sc, RunObserver& obs) {
                  m.height, solid / m.area, m.coordination));
 }
 
-void consolidate(System& sys, const Scene& sc, RunObserver& obs) {
-  // membranes replace the side walls; Table 1 friction; no rolling resistance while consolidating
-  attach_membranes(sys, membrane_spec(sc));
-  ContactParams consolidation = specimen_law(sc);
-  consolidation.alpha = 0.0;
-  consolidation.moment_cohesion = 0.0;
-  sys.params.specimen = consolidation;
-  ContactParams pl = platen_law(sc);
-  pl.alpha = 0.0;
-  for (auto w : {wall_bottom, wall_top}) sys.walls[w].law = pl;
-  settle(sys, sc, true, sc.preparation.max_cycles, "consolidate", obs);
+void consolidate(System& sys, const Scene& sc, RunObserver& obs, const PreparationState* from) {
+  if (!from) {
+    // membranes replace the side walls; Table 1 friction; no rolling resistance while consolidating
+    attach_membranes(sys, membrane_spec(sc));
+    ContactParams consolidation = specimen_law(sc);
+    consolidation.alpha = 0.0;
+    consolidation.moment_cohesion = 0.0;
+    sys.params.specimen = consolidation;
+    ContactParams pl = platen_law(sc);
+    pl.alpha = 0.0;
+    for (auto w : {wall_bottom, wall_top}) sys.walls[w].law = pl;
+  }
+  settle(sys, sc, true, sc.preparation.max_cycles, PreparationState::consolidate, obs, from);
 }
 
-void relax(System& sys, const Scene& sc, RunObserver& obs) {
+void relax(System& sys, const Scene& sc, RunObserver& obs, const PreparationState* from) {
   sys.params.local_damping = 0.0;
-  settle(sys, sc, true, sc.preparation.max_cycles, "relax", obs);
+  settle(sys, sc, true, sc.preparation.max_cycles, PreparationState::relax, obs, from);
   reset_membrane_rest_lengths(sys);
   sys.params.dt = sc.time.dt;  // the compression's, as for an assembly from the cache
 }
 
-void prepare_reference(System& sys, const Scene& sc, const DiscSet* given, RunObserver& obs) {
+void prepare_reference(System& sys, const Scene& sc, const DiscSet* given, RunObserver& obs,
+                       const PreparationState* from) {
   const auto t0 = Clock::now();
-  generate(sys, sc, given, obs);
-  compact(sys, sc, obs);
-  consolidate(sys, sc, obs);
-  relax(sys, sc, obs);
-  obs.log(format("reference assembly ready after %llu cycles, %.1f s", static_cast<unsigned long long>(sys.cycle),
-                 seconds_since(t0)));
+  const int first = from ? from->phase : PreparationState::generate;
+  auto at = [&](int phase) { return from && phase == first ? from : nullptr; };
+  if (first <= PreparationState::generate) generate(sys, sc, given, obs, at(PreparationState::generate));
+  if (first <= PreparationState::compact) compact(sys, sc, obs, at(PreparationState::compact));
+  if (first <= PreparationState::consolidate) consolidate(sys, sc, obs, at(PreparationState::consolidate));
+  relax(sys, sc, obs, at(PreparationState::relax));
+  obs.log(format("reference assembly ready after %llu cycles, %.1f s%s", static_cast<unsigned long long>(sys.cycle),
+                 seconds_since(t0), from ? " (since the resume)" : ""));
 }
 
 }  // namespace mdem

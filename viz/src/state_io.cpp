@@ -23,7 +23,9 @@ using binary::fnv1a;
 constexpr binary::Kind state_kind{"MDEMSTAT", "state file"};
 constexpr std::uint32_t format_version = 2;  // 2: ContactParams::rolling_length
 constexpr binary::Kind checkpoint_kind{"MDEMCKPT", "checkpoint"};
-constexpr std::uint32_t checkpoint_version = 2;  // 2: ContactParams::rolling_length
+// 2: ContactParams::rolling_length; 3: the phase's laws, time step and local damping (the
+// preparation's phases change them), the preparation's checkpoints
+constexpr std::uint32_t checkpoint_version = 3;
 
 void put_law(Writer& w, const ContactParams& c) {
   static_assert(std::is_standard_layout_v<ContactParams>);
@@ -171,6 +173,12 @@ void save_checkpoint(const std::filesystem::path& file, const System& sys, const
   w.vec(cl.i); w.vec(cl.j); w.pod<std::uint64_t>(cl.n_specimen);
   const System::BuildState b = sys.build_state();
   w.vec(b.x); w.vec(b.y); w.vec(b.wall_x); w.vec(b.wall_y); w.pod(b.growth); w.pod(b.stale);
+  // the laws and the step of the phase the system is in (a preparation phase's differ from the
+  // scene's compression laws)
+  put_law(w, sys.params.specimen);
+  put_law(w, sys.params.boundary);
+  w.pod(sys.params.dt);
+  w.pod(sys.params.local_damping);
   write_meta(w, meta);
   w.pod<std::uint64_t>(labels.size());
   for (const auto& [k, v] : labels) {
@@ -197,6 +205,10 @@ Checkpoint load_checkpoint(const std::filesystem::path& file, System& sys) {
   r.vec(b.x); r.vec(b.y); r.vec(b.wall_x); r.vec(b.wall_y);
   b.growth = r.pod<double>();
   b.stale = r.pod<bool>();
+  sys.params.specimen = r.pod<ContactParams>();
+  sys.params.boundary = r.pod<ContactParams>();
+  sys.params.dt = r.pod<double>();
+  sys.params.local_damping = r.pod<double>();
   Checkpoint ck;
   ck.meta = read_meta(r);
   const auto nl = r.pod<std::uint64_t>();

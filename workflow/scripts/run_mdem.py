@@ -10,7 +10,8 @@ overrides, `mdem check`, run.threads aside: results do not depend on it):
     cache do not change the results): the run is complete (mdem writes summary.json last);
     nothing is run. Snakemake asks again when it was stopped before it noted the job's end
     (RUN.done), or of a run made before the workflow (scripts/reproduce.sh, mdem run).
-  - DIR/checkpoint.state and the same scene: the run was interrupted in its compression:
+  - DIR/checkpoint.state and the same scene: the run was interrupted (in its preparation or its
+    compression):
         mdem run --resume DIR --threads N
   - DIR missing or empty:                         mdem run SCENE --set ... --out DIR --threads N
   - anything else (a run of another scene, a run stopped before its first checkpoint):
@@ -67,7 +68,7 @@ def decide(mdem, out, scene, sets):
     if changed:
         return "force", "the run there is of another scene (changed: %s)" % ", ".join(changed)
     if os.path.exists(checkpoint):
-        return "resume", "interrupted in its compression (checkpoint.state)"
+        return "resume", "interrupted (checkpoint.state)"
     return "force", "a run that stopped before its first checkpoint"
 
 

@@ -1,6 +1,6 @@
 // What the biaxial test tells its driver while it runs, and where the driver steps in: the log, the
-// progress of each phase, a poll that may stop the preparation (a signal), and in the compression
-// the history rows, the snapshots, the evidence of a failure and the end of every cycle
+// progress of each phase, the end of every preparation cycle (checkpoints, signals), and in the
+// compression the history rows, the snapshots, the evidence of a failure and the end of every cycle
 // (checkpoints). Every hook does nothing by default; app/ implements them with files.
 #pragma once
 
@@ -12,6 +12,7 @@
 namespace mdem {
 
 struct CompressionState;  // compression.hpp
+struct PreparationState;  // phases.hpp
 
 /// One measured cycle of the compression: what history.csv and a snapshot record.
 struct Record {
@@ -39,8 +40,9 @@ class RunObserver {
   }
   /// The phase whose progress was shown is over.
   virtual void phase_done() {}
-  /// After every preparation cycle: throw to stop the preparation (nothing to checkpoint yet).
-  virtual void poll(const std::string& phase) { (void)phase; }
+  /// The end of a preparation cycle (sys is between two cycles, s where the preparation is): the
+  /// checkpoints; may throw to stop the preparation.
+  virtual void after_preparation_cycle(System& sys, const PreparationState& s) { (void)sys, (void)s; }
 
   /// A history row of the compression.
   virtual void record(const System& sys, const Record& r) { (void)sys, (void)r; }

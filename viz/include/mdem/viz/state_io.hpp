@@ -32,12 +32,15 @@ struct Checkpoint {
 };
 
 /// A checkpoint: a state file's content plus what makes a restart exact (the candidate pairs as
-/// they are, the positions at the last rebuild: System::BuildState) and the labels. Its own magic
-/// ("MDEMCKPT") and version, an FNV-1a checksum; written atomically (temp file, fsync, rename).
+/// they are, the positions at the last rebuild: System::BuildState; the laws, time step and local
+/// damping of the phase the system is in: SystemParams::specimen, boundary, dt, local_damping) and
+/// the labels. Its own magic ("MDEMCKPT") and version (3), an FNV-1a checksum; written atomically
+/// (temp file, fsync, rename).
 void save_checkpoint(const std::filesystem::path& file, const System& sys, const StateMeta& meta,
                      const StateLabels& labels);
 
-/// Reads a checkpoint into sys exactly as it was saved (its params are left as they are). Throws
+/// Reads a checkpoint into sys exactly as it was saved (of its params the laws, dt and local
+/// damping are the checkpoint's; the skin, kernel, reordering and pair classes are left). Throws
 /// std::runtime_error naming the file for a missing, truncated, corrupt or foreign one (a state
 /// file, another format version, anything else).
 Checkpoint load_checkpoint(const std::filesystem::path& file, System& sys);
