@@ -20,6 +20,7 @@
 #include "mdem/biaxial/analysis.hpp"
 #include "mdem/biaxial/compression.hpp"
 #include "mdem/biaxial/laws.hpp"
+#include "mdem/biaxial/open_run.hpp"
 #include "mdem/biaxial/phases.hpp"
 #include "mdem/biaxial/platens.hpp"
 #include "mdem/format.hpp"
@@ -123,6 +124,18 @@ class RunFolder : public RunObserver {
                    m.sliding_fraction, m.rolling_slip_fraction, m.kinetic_energy, m.unbalanced_ratio,
                    r.membrane_share, m.area, m.height});
   }
+  void record_open(const System&, const OpenRecord& r) override {
+    const OpenMeasures& m = r.m;
+    history_->row({static_cast<double>(r.cycle), r.time, m.kinetic_energy, m.rotational_energy,
+                   static_cast<double>(m.contacts), m.coordination, m.sliding_fraction, m.rolling_slip_fraction,
+                   m.momentum_x, m.momentum_y, m.angular_momentum});
+    if (r.cycle == 0) ls_.initial = m;
+    last_open_ = m;
+  }
+  void snapshot_open(const System& sys, const OpenRecord& r) override { snaps_->write_open(sys, r); }
+  /// An open scene's measures at its first and its last row.
+  [[nodiscard]] const OpenMeasures& initial_open() const { return ls_.initial; }
+  [[nodiscard]] const OpenMeasures& last_open() const { return last_open_; }
   void snapshot(const System& sys, const Record& r, int stage) override {
     snaps_->write(sys, r.m, r.cycle, r.time, r.eps11, r.epsv, r.ratio);
     save_snapshot_frame(*out_, sys, snapshot_++, stage, r);
@@ -154,6 +167,7 @@ class RunFolder : public RunObserver {
   History* history_ = nullptr;
   Snapshots* snaps_ = nullptr;
   LoopState ls_;
+  OpenMeasures last_open_;
   int snapshot_ = 0;  // number of the next snapshot (particles_NNNN.vtu, stages/frame_NNNN.bin)
 };
 
@@ -447,6 +461,76 @@ void check_boundaries(const Scene& sc, const RunOptions& opt) {
                      "(only \"biaxial\" has)");
 }
 
+/// An open scene (specimen.boundaries = "none") from its start or its checkpoint: the discs
+/// alone for loading.cycles cycles (open_run.hpp); history.csv of its measures, snapshots indexed by
+/// time, final.state, summary.json with its first and last measures.
+int run_open_scene(System& sys, const Scene& sc, const RunOptions& opt, bool resume, const LoopState& ls,
+                   Checkpointer& checkpoints, const OutputFolder& out, RunFolder& folder, Log& log) {
+  set_compression_laws(sys, sc);
+  checkpoints.set_cycle_name("cycle");
+  if (resume) {
+    log(format("resume: from the checkpoint after cycle %lld of %lld (%s)", static_cast<long long>(ls.cycle),
+               static_cast<long long>(sc.loading.cycles), checkpoints.file().c_str()));
+    fs::resize_file(out.path("history.csv"), static_cast<std::uintmax_t>(ls.history_bytes));
+  } else {
+    sys.invalidate();
+    log(format("run: %zu discs without boundaries, %lld cycles of %.4g s (%.6g s), a row every %lld cycles, "
+               "snapshots at the first and the last cycle%s",
+               sys.particles.size(), static_cast<long long>(sc.loading.cycles), sc.time.dt,
+               static_cast<double>(sc.loading.cycles) * sc.time.dt, static_cast<long long>(sc.output.record_every),
+               sc.output.every > 0 ? format(" and every %lld", static_cast<long long>(sc.output.every)).c_str() : ""));
+  }
+  History history(out.path("history.csv"), resume, History::Kind::open);
+  Snapshots snaps(out, sc.output.contacts);
+  if (resume) snaps.resume(ls.snapshots, ls.last_snapshot_time);
+  folder.compress_into(out, history, snaps, ls);
+  const auto t0 = Clock::now();
+  CompressionState s = ls;
+  run_open(sys, sc, s, folder);
+  const double secs = seconds_since(t0);
+  save_state(out.path("final.state"), sys, {});
+
+  auto table = [](const OpenMeasures& m) {
+    return toml::table{{"kinetic_energy", m.kinetic_energy},
+                       {"rotational_energy", m.rotational_energy},
+                       {"contacts", static_cast<std::int64_t>(m.contacts)},
+                       {"coordination", m.coordination},
+                       {"sliding_fraction", m.sliding_fraction},
+                       {"rolling_slip_fraction", m.rolling_slip_fraction},
+                       {"momentum_x", m.momentum_x},
+                       {"momentum_y", m.momentum_y},
+                       {"angular_momentum", m.angular_momentum}};
+  };
+  const OpenMeasures& a = folder.initial_open();
+  const OpenMeasures& b = folder.last_open();
+  const double cps = static_cast<double>(s.cycle - ls.cycle) / secs;
+  toml::table summary{
+      {"particles", static_cast<std::int64_t>(sys.particles.size())},
+      {"boundaries", sc.specimen.boundaries},
+      {"cycles", static_cast<std::int64_t>(s.cycle)},
+      {"time_s", static_cast<double>(s.cycle) * sc.time.dt},
+      {"initial", table(a)},
+      {"final", table(b)},
+      {"wall_seconds", secs},
+      {"cycles_per_second", cps},
+      {"resumed_after_cycle", static_cast<std::int64_t>(ls.cycle)},
+      {"threads", omp_get_max_threads()},
+      {"rebuilds", static_cast<std::int64_t>(sys.rebuilds)},
+  };
+  if (!opt.scene_text.empty()) summary.insert("scene", toml::parse(opt.scene_text));
+  std::ostringstream js;
+  js << toml::json_formatter{summary} << '\n';
+  out.write_text("summary.json", js.str());
+  log(format("done: %lld cycles (%.6g s); kinetic energy %.6g -> %.6g J/m, momentum (%.6g, %.6g) -> (%.6g, %.6g) "
+             "kg m/s per m, angular momentum %.6g -> %.6g kg m^2/s per m, %zu -> %zu contacts; %.1f s (%.0f cycles/s)",
+             static_cast<long long>(s.cycle), static_cast<double>(s.cycle) * sc.time.dt, a.kinetic_energy,
+             b.kinetic_energy, a.momentum_x, a.momentum_y, b.momentum_x, b.momentum_y, a.angular_momentum,
+             b.angular_momentum, a.contacts, b.contacts, secs, cps));
+  std::error_code ec;
+  fs::remove(checkpoints.file(), ec);
+  return 0;
+}
+
 /// The run in its folder (opened, log.txt open): the reference assembly (or a resumed
 /// preparation), then (not for mdem prepare) the compression from its start or its checkpoint.
 int run_in_folder(System& sys, const Scene& sc, const RunOptions& opt, const ParticleFile* file,
@@ -479,8 +563,15 @@ int run_in_folder(System& sys, const Scene& sc, const RunOptions& opt, const Par
       log(format("prepare: the reference assembly is in %s (and the cache)", out.path("reference.state").c_str()));
       return 0;
     }
-    ls = start_compression(sys, sc, ref, folder);
+    if (sc.specimen.boundaries == "none") {
+      ls.reference_from_cache = false;
+      ls.preparation_seconds = ref.seconds;
+    } else {
+      ls = start_compression(sys, sc, ref, folder);
+    }
   }
+  if (sc.specimen.boundaries == "none")
+    return run_open_scene(sys, sc, opt, resume_compression, ls, checkpoints, out, folder, log);
 
   // compression: the scene's law, platens at constant speed (or in steps)
   set_compression_laws(sys, sc);

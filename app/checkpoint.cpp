@@ -61,7 +61,16 @@ StateMeta LoopState::to_meta() const {
           {"step", static_cast<double>(step)},
           {"holding", holding ? 1.0 : 0.0},
           {"hold_cycles", static_cast<double>(hold_cycles)},
-          {"holds_at_max", static_cast<double>(holds_at_max)}};
+          {"holds_at_max", static_cast<double>(holds_at_max)},
+          {"initial_kinetic_energy", initial.kinetic_energy},
+          {"initial_rotational_energy", initial.rotational_energy},
+          {"initial_contacts", static_cast<double>(initial.contacts)},
+          {"initial_coordination", initial.coordination},
+          {"initial_sliding_fraction", initial.sliding_fraction},
+          {"initial_rolling_slip_fraction", initial.rolling_slip_fraction},
+          {"initial_momentum_x", initial.momentum_x},
+          {"initial_momentum_y", initial.momentum_y},
+          {"initial_angular_momentum", initial.angular_momentum}};
 }
 
 LoopState LoopState::from_meta(const StateMeta& meta) {
@@ -99,6 +108,15 @@ LoopState LoopState::from_meta(const StateMeta& meta) {
   s.holding = get("holding") != 0.0;
   s.hold_cycles = count("hold_cycles");
   s.holds_at_max = count("holds_at_max");
+  s.initial.kinetic_energy = get("initial_kinetic_energy");
+  s.initial.rotational_energy = get("initial_rotational_energy");
+  s.initial.contacts = static_cast<std::size_t>(count("initial_contacts"));
+  s.initial.coordination = get("initial_coordination");
+  s.initial.sliding_fraction = get("initial_sliding_fraction");
+  s.initial.rolling_slip_fraction = get("initial_rolling_slip_fraction");
+  s.initial.momentum_x = get("initial_momentum_x");
+  s.initial.momentum_y = get("initial_momentum_y");
+  s.initial.angular_momentum = get("initial_angular_momentum");
   return s;
 }
 
@@ -136,7 +154,8 @@ Checkpointer::Checkpointer(fs::path run_dir, std::int64_t every, std::string sce
     : dir_(std::move(run_dir)), every_(every), scene_(std::move(scene_text)), labels_(std::move(labels)) {}
 
 void Checkpointer::save(const System& sys, const LoopState& ls) {
-  check_finite(sys, "compress", " (compression cycle " + std::to_string(ls.cycle) + ")" + kept());
+  check_finite(sys, cycle_name_ == "cycle" ? "run" : "compress",
+               " (" + cycle_name_ + " " + std::to_string(ls.cycle) + ")" + kept());
   StateLabels labels = labels_;
   labels["scene"] = scene_;
   labels["phase"] = "compress";
@@ -145,7 +164,7 @@ void Checkpointer::save(const System& sys, const LoopState& ls) {
   last_cycle_ = ls.cycle;
   if (const int sig = interrupt_signal())
     throw Interrupted(sig, std::string("interrupted by ") + (sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal") +
-                               " after compression cycle " + std::to_string(ls.cycle) + ": checkpoint written to " +
+                               " after " + cycle_name_ + " " + std::to_string(ls.cycle) + ": checkpoint written to " +
                                file().string() + "; continue with: mdem run --resume " + dir_.string());
 }
 
@@ -169,7 +188,7 @@ void Checkpointer::save_preparation(const System& sys, const PreparationState& s
 
 std::string Checkpointer::kept() const {
   if (last_cycle_ < 0) return "; no checkpoint had been written";
-  return "; the last good checkpoint (compression cycle " + std::to_string(last_cycle_) + ") is kept: " +
+  return "; the last good checkpoint (" + cycle_name_ + " " + std::to_string(last_cycle_) + ") is kept: " +
          file().string();
 }
 

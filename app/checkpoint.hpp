@@ -22,6 +22,7 @@
 
 #include "mdem/biaxial/compression.hpp"
 #include "mdem/biaxial/failures.hpp"
+#include "mdem/biaxial/open_run.hpp"
 #include "mdem/biaxial/phases.hpp"
 #include "mdem/system.hpp"
 #include "mdem/viz/state_io.hpp"
@@ -55,6 +56,7 @@ struct LoopState : CompressionState {
   std::int64_t snapshots = 0;          // -, VTU snapshots written
   double last_snapshot_time = -std::numeric_limits<double>::infinity();  // their .pvd time, % eps11
   std::int64_t history_bytes = 0;      // -, size of history.csv
+  OpenMeasures initial;                // an open scene's measures at its first row (summary.json)
 
   [[nodiscard]] StateMeta to_meta() const;
   /// Throws std::runtime_error naming a missing key.
@@ -88,6 +90,9 @@ class Checkpointer {
   void save_preparation(const System& sys, const PreparationState& s, double seconds,
                         const std::string& resume_command);
 
+  /// What the main loop's cycles are called in messages: "compression cycle" (default) or "cycle"
+  /// (an open scene's run).
+  void set_cycle_name(std::string name) { cycle_name_ = std::move(name); }
   /// The compression cycle of the last checkpoint in the folder (-1: none yet).
   [[nodiscard]] std::int64_t last_cycle() const { return last_cycle_; }
   void set_last_cycle(std::int64_t c) { last_cycle_ = c; }
@@ -100,6 +105,7 @@ class Checkpointer {
   std::int64_t every_;
   std::string scene_;
   StateLabels labels_;
+  std::string cycle_name_ = "compression cycle";
   std::int64_t last_cycle_ = -1;
 };
 

@@ -71,35 +71,63 @@ struct History::Impl {
   viz::CsvWriter csv;
 };
 
-History::History(const fs::path& file, bool resume)
-    : impl_(std::make_unique<Impl>(Impl{viz::CsvWriter(
-          file,
-          {{"cycle", "compression cycles done [-]"},
-           {"time", "time since the start of compression [s]"},
-           {"eps11", "axial strain, platen displacement / initial height [-], compression positive"},
-           {"epsv", "volumetric strain (A0 - A)/A0 [-], compression positive, dilation negative"},
-           {"sigma11", "vertical stress of the inner discs from contacts [Pa] (paper's sigma11; y-y)"},
-           {"sigma22", "lateral stress of the inner discs from contacts [Pa] (paper's sigma22; x-x)"},
-           {"sigma12", "stress on planes normal to x1, force along x2 [Pa] (y-x; not symmetrised)"},
-           {"sigma21", "stress on planes normal to x2, force along x1 [Pa] (x-y)"},
-           {"stress_ratio", "sigma11/sigma22 [-]"},
-           {"platen_stress", "mean platen load / mean specimen width [Pa]"},
-           {"boundary_ratio",
-            "boundary stress ratio platen_stress / p0 [-]: the axial stress the platens apply to the "
-            "specimen over the lateral pressure the membranes apply"},
-           {"couple1", "couple stress m_13 of the inner discs [N/m]"},
-           {"couple2", "couple stress m_23 of the inner discs [N/m]"},
-           {"coordination", "contacts per inner disc, walls and membranes included [-]"},
-           {"sliding_fraction", "touching disc-disc contacts at the Coulomb limit [-]"},
-           {"rolling_slip_fraction", "touching disc-disc contacts at the rolling limit [-]"},
-           {"kinetic_energy", "kinetic energy of the inner discs [J/m]"},
-           {"unbalanced_ratio", "mean |net force| / mean |contact force| of the inner discs [-]"},
-           {"membrane_load_share", "axial load through the membrane ends / total axial load [-]"},
-           {"area", "specimen area inside platens and membranes [m^2]"},
-           {"height", "distance between the platens [m]"}},
-          {" mdem history of the compression phase: one row per recording interval. SI units.",
-           " Axes: the paper's x1 is vertical (y in the files), x2 lateral (x). Compression positive."},
-          resume ? viz::CsvWriter::Mode::resume : viz::CsvWriter::Mode::create)})) {}
+namespace {
+
+viz::CsvWriter open_history(const fs::path& file, bool resume) {
+  return viz::CsvWriter(
+      file,
+      {{"cycle", "cycles done [-]"},
+       {"time", "time [s]"},
+       {"kinetic_energy", "kinetic energy of every disc, translational + rotational [J/m]"},
+       {"rotational_energy", "its rotational part, sum I omega^2 / 2 [J/m]"},
+       {"contacts", "touching disc-disc contacts [-]"},
+       {"coordination", "2 contacts / discs [-]"},
+       {"sliding_fraction", "touching contacts at the Coulomb limit [-]"},
+       {"rolling_slip_fraction", "touching contacts at the rolling limit [-]"},
+       {"momentum_x", "linear momentum sum m vx [kg m/s per m]"},
+       {"momentum_y", "linear momentum sum m vy [kg m/s per m]"},
+       {"angular_momentum", "angular momentum about the origin, sum m (x vy - y vx) + I omega [kg m^2/s per m]"}},
+      {" mdem history of a scene without boundaries: one row per recording interval. SI units.",
+       " Positions at the row's time, velocities half a time step before (the leapfrog's)."},
+      resume ? viz::CsvWriter::Mode::resume : viz::CsvWriter::Mode::create);
+}
+
+viz::CsvWriter compression_history(const fs::path& file, bool resume) {
+  return viz::CsvWriter(
+      file,
+      {{"cycle", "compression cycles done [-]"},
+       {"time", "time since the start of compression [s]"},
+       {"eps11", "axial strain, platen displacement / initial height [-], compression positive"},
+       {"epsv", "volumetric strain (A0 - A)/A0 [-], compression positive, dilation negative"},
+       {"sigma11", "vertical stress of the inner discs from contacts [Pa] (paper's sigma11; y-y)"},
+       {"sigma22", "lateral stress of the inner discs from contacts [Pa] (paper's sigma22; x-x)"},
+       {"sigma12", "stress on planes normal to x1, force along x2 [Pa] (y-x; not symmetrised)"},
+       {"sigma21", "stress on planes normal to x2, force along x1 [Pa] (x-y)"},
+       {"stress_ratio", "sigma11/sigma22 [-]"},
+       {"platen_stress", "mean platen load / mean specimen width [Pa]"},
+       {"boundary_ratio",
+        "boundary stress ratio platen_stress / p0 [-]: the axial stress the platens apply to the "
+        "specimen over the lateral pressure the membranes apply"},
+       {"couple1", "couple stress m_13 of the inner discs [N/m]"},
+       {"couple2", "couple stress m_23 of the inner discs [N/m]"},
+       {"coordination", "contacts per inner disc, walls and membranes included [-]"},
+       {"sliding_fraction", "touching disc-disc contacts at the Coulomb limit [-]"},
+       {"rolling_slip_fraction", "touching disc-disc contacts at the rolling limit [-]"},
+       {"kinetic_energy", "kinetic energy of the inner discs [J/m]"},
+       {"unbalanced_ratio", "mean |net force| / mean |contact force| of the inner discs [-]"},
+       {"membrane_load_share", "axial load through the membrane ends / total axial load [-]"},
+       {"area", "specimen area inside platens and membranes [m^2]"},
+       {"height", "distance between the platens [m]"}},
+      {" mdem history of the compression phase: one row per recording interval. SI units.",
+       " Axes: the paper's x1 is vertical (y in the files), x2 lateral (x). Compression positive."},
+      resume ? viz::CsvWriter::Mode::resume : viz::CsvWriter::Mode::create);
+}
+
+}  // namespace
+
+History::History(const fs::path& file, bool resume, Kind kind)
+    : impl_(std::make_unique<Impl>(
+          Impl{kind == Kind::open ? open_history(file, resume) : compression_history(file, resume)})) {}
 
 History::~History() = default;
 
@@ -158,6 +186,41 @@ void Snapshots::write(const System& sys, const BiaxialMeasures& m, double cycle,
     s.docs_written = true;
   }
   s.last_time = 100.0 * eps11;
+  ++s.count;
+}
+
+void Snapshots::write_open(const System& sys, const OpenRecord& r) {
+  Impl& s = *impl_;
+  viz::FieldSet fd;
+  fd.add_scalar("cycle", static_cast<double>(r.cycle), "cycles done [-]");
+  fd.add_scalar("time", r.time, "time [s]");
+  fd.add_scalar("kinetic_energy", r.m.kinetic_energy, "kinetic energy of every disc [J/m]");
+  fd.add_scalar("contacts", static_cast<double>(r.m.contacts), "touching disc-disc contacts [-]");
+  fd.add_scalar("momentum_x", r.m.momentum_x, "sum m vx [kg m/s per m]");
+  fd.add_scalar("momentum_y", r.m.momentum_y, "sum m vy [kg m/s per m]");
+  fd.add_scalar("angular_momentum", r.m.angular_momentum, "about the origin [kg m^2/s per m]");
+  std::string name = format("particles_%04d.vtu", s.count);
+  viz::write_particles_vtu(s.out.path(name), sys.particles, fd);
+  // no axial strain: the series is indexed by time (s), every snapshot its own
+  s.particles_pvd.add(r.time, name);
+  if (s.contacts) {
+    name = format("contacts_%04d.vtu", s.count);
+    viz::write_contacts_vtu(s.out.path(name), sys.particles, sys.contacts, fd);
+    s.contacts_pvd.add(r.time, name);
+  }
+  if (!s.docs_written) {
+    const auto lines = viz::touching_contacts(sys.contacts);
+    std::string doc = "# Fields of the mdem run folder\n\nSI units; counter-clockwise positive. A scene without"
+                      " boundaries: the .pvd series are indexed by the time in s.\n\n## particles_NNNN.vtu (point"
+                      " data)\n\n" +
+                      viz::fields_doc_markdown(viz::particle_fields(sys.particles)) +
+                      "\n## contacts_NNNN.vtu (cell data)\n\n" +
+                      viz::fields_doc_markdown(viz::contact_fields(sys.particles, sys.contacts, lines)) +
+                      "\n## field data (both)\n\n" + viz::fields_doc_markdown(fd);
+    s.out.write_text("FIELDS.md", doc);
+    s.docs_written = true;
+  }
+  s.last_time = r.time;
   ++s.count;
 }
 

@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include "mdem/biaxial/measures.hpp"
+#include "mdem/biaxial/open_run.hpp"
 #include "mdem/system.hpp"
 
 namespace mdem {
@@ -33,10 +34,12 @@ class OutputFolder {
 };
 
 /// history.csv: a commented header (units, signs), then one flushed row per recording interval.
+/// Its columns are the biaxial test's (compression) or an open scene's (open_run.hpp).
 class History {
  public:
+  enum class Kind { compression, open };
   /// resume: keep the rows of an existing file (cut back to the checkpoint beforehand).
-  explicit History(const std::filesystem::path& file, bool resume = false);
+  explicit History(const std::filesystem::path& file, bool resume = false, Kind kind = Kind::compression);
   ~History();
   void row(std::initializer_list<double> values);
   /// Bytes in the file so far (every row is flushed).
@@ -47,18 +50,20 @@ class History {
   std::unique_ptr<Impl> impl_;
 };
 
-/// VTU snapshots of the discs (and contacts) with their .pvd series.
+/// VTU snapshots of the discs (and contacts) with their .pvd series: indexed by the axial strain
+/// in % (the biaxial test: write) or by the time in s (an open scene: write_open).
 class Snapshots {
  public:
   Snapshots(const OutputFolder& out, bool contacts);
   ~Snapshots();
   void write(const System& sys, const BiaxialMeasures& m, double cycle, double time, double eps11,
              double epsv, double ratio);
+  void write_open(const System& sys, const OpenRecord& r);
   /// A resumed run: `count` snapshots were written up to the checkpoint, the last at .pvd time
   /// `last_time`; the .pvd series are reloaded and cut back to it (later VTU files are rewritten).
   void resume(std::int64_t count, double last_time);
   [[nodiscard]] std::int64_t count() const;
-  /// The .pvd time (eps11 in %) of the last snapshot, -inf before the first.
+  /// The .pvd time (eps11 in %, or the time in s) of the last snapshot, -inf before the first.
   [[nodiscard]] double last_time() const;
 
  private:

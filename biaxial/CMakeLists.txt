@@ -7,6 +7,7 @@ add_library(mdem_biaxial
   src/measures.cpp
   src/servo.cpp
   src/compression.cpp
+  src/open_run.cpp
   src/pair_classes.cpp
   src/laws.cpp
   src/failures.cpp

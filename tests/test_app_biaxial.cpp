@@ -23,7 +23,9 @@
 #include "mdem/scene.hpp"
 #include "particle_file.hpp"
 #include "output.hpp"
+#include "mdem/viz/pvd.hpp"
 #include "mdem/viz/state_io.hpp"
+#include "mdem/format.hpp"
 
 #include <toml++/toml.h>
 
@@ -406,5 +408,143 @@ TEST(BiaxialRun, PrepareMakesTheReferenceAssemblyThatARunThenTakesFromTheCache) 
                                "specimen.boundaries=\"none\"", "--set", "specimen.file=\"x.csv\""}, dir);
   EXPECT_EQ(bad.code, 2);
   EXPECT_FALSE(fs::exists(dir / "bad"));
+  fs::remove_all(dir);
+}
+
+// ---- an open scene (specimen.boundaries = "none"): two discs of a particle file collide
+
+namespace {
+
+struct OpenRun {
+  fs::path out;
+  Table h;
+  toml::table summary;
+};
+
+// Disc A (r 5 mm) at 1 m/s, 0.2 m/s towards disc B (r 7 mm, spinning at 3 rad/s) coming at
+// 0.5 m/s: they meet after about 5.6 ms (off centre), touch for about 0.12 ms (120 cycles of 1 us)
+// and part; 20 ms in all.
+OpenRun collide(const fs::path& dir, const std::string& name, const std::vector<std::string>& law,
+               std::int64_t stop_at = -1, bool resume = false) {
+  const fs::path csv = dir / "two_discs.csv";
+  test::write_file(csv, "x,y,r,vx,vy,omega\n0.0,0.0,0.005,1.0,0.2,0.0\n0.02,0.004,0.007,-0.5,0.0,3.0\n");
+  std::vector<std::string> sets = {"specimen.file=\"" + csv.string() + "\"", "specimen.boundaries=\"none\"",
+                                   "time.dt=1e-6", "loading.cycles=20000", "output.record_every=100",
+                                   "output.every=1000"};
+  sets.insert(sets.end(), law.begin(), law.end());
+  const Scene sc = load_scene("", sets);
+  RunOptions opt;
+  opt.out = dir / name;
+  opt.progress = 0;
+  opt.scene_text = to_toml(sc);
+  opt.resume = resume;
+  opt.after_cycle = [&](System&, std::int64_t c) {
+    if (c == stop_at) request_interrupt(SIGINT);
+  };
+  if (stop_at >= 0) {
+    EXPECT_THROW(run_scene(sc, opt), Interrupted);
+    request_interrupt(0);
+    return {opt.out, {}, {}};
+  }
+  EXPECT_EQ(run_scene(sc, opt), 0);
+  return {opt.out, rows(opt.out / "history.csv"), read_flat_json(opt.out / "summary.json")};
+}
+
+}  // namespace
+
+// What an open scene records: every snapshot, indexed by time; no biaxial measure anywhere; the
+// kinetic energy of the initial velocities (1/2 m v^2 + 1/2 I omega^2, m = rho pi r^2, I = m r^2/2);
+// linear and angular momentum conserved to round-off through a collision, with friction and
+// damping too (the contact forces and moments are equal and opposite about one contact point);
+// without friction and damping the kinetic energy comes back as it was (the leapfrog's error over
+// the collision: below 1e-4) and B keeps its spin exactly.
+TEST(OpenScene, TwoDiscsCollideConservingMomentumWithEverySnapshotInTime) {
+  const fs::path dir = fresh_dir("open");
+  const double rho = 2600.0, pi = 3.14159265358979323846;
+  const double ma = rho * pi * 0.005 * 0.005, mb = rho * pi * 0.007 * 0.007, ib = 0.5 * mb * 0.007 * 0.007;
+  const double ke0 = 0.5 * ma * (1.0 + 0.04) + 0.5 * mb * 0.25 + 0.5 * ib * 9.0;
+  const double px0 = ma * 1.0 - mb * 0.5, py0 = ma * 0.2;
+  const double p_scale = ma * 1.0 + mb * 0.5;  // the momenta's size, for round-off
+  const OpenRun smooth = collide(dir, "smooth", {"contact.mu=0", "contact.damping_ratio=0", "contact.eta_r=0",
+                                                  "contact.alpha=0"});
+  const OpenRun rough = collide(dir, "rough", {"contact.mu=0.5", "contact.damping_ratio=0.3", "contact.alpha=1"});
+  for (const OpenRun* r : {&smooth, &rough}) {
+    SCOPED_TRACE(r->out.filename().string());
+    const Table& h = r->h;
+    ASSERT_EQ(h.size(), 201u);  // rows every 100 cycles, 0 to 20000
+    EXPECT_THROW((void)h.col("stress_ratio"), std::runtime_error);
+    EXPECT_THROW((void)h.col("eps11"), std::runtime_error);
+    EXPECT_NEAR(h.at(0, "kinetic_energy"), ke0, 1e-14 * ke0);
+    EXPECT_NEAR(h.at(0, "rotational_energy"), 0.5 * ib * 9.0, 1e-14 * ke0);
+    EXPECT_NEAR(h.at(0, "momentum_x"), px0, 1e-15 * p_scale);
+    EXPECT_NEAR(h.at(0, "momentum_y"), py0, 1e-15 * p_scale);
+    double touching = 0;
+    const double l0 = h.at(0, "angular_momentum");
+    for (std::size_t k = 0; k < h.size(); ++k) {
+      EXPECT_NEAR(h.at(k, "momentum_x"), px0, 1e-13 * p_scale) << k;
+      EXPECT_NEAR(h.at(k, "momentum_y"), py0, 1e-13 * p_scale) << k;
+      EXPECT_NEAR(h.at(k, "angular_momentum"), l0, 1e-13 * p_scale * 0.03) << k;  // lever arms below 3 cm
+      EXPECT_NEAR(h.at(k, "time"), 1e-6 * h.at(k, "cycle"), 1e-18);
+      touching += h.at(k, "contacts");
+    }
+    EXPECT_GE(touching, 1.0) << "the discs met";
+    EXPECT_EQ(h.at(200, "contacts"), 0.0) << "and parted";
+    EXPECT_EQ(h.at(200, "sliding_fraction"), 0.0);
+
+    // every snapshot, at its own time
+    const auto pvd = viz::PvdCollection::load(r->out / "particles.pvd");
+    ASSERT_EQ(pvd.entries().size(), 21u);  // cycles 0, 1000, ..., 20000
+    for (std::size_t k = 0; k < pvd.entries().size(); ++k) {
+      EXPECT_NEAR(pvd.entries()[k].time, 1000e-6 * static_cast<double>(k), 1e-15) << k;
+      EXPECT_EQ(pvd.entries()[k].file, format("particles_%04zu.vtu", k));
+      EXPECT_TRUE(fs::exists(r->out / pvd.entries()[k].file));
+    }
+    EXPECT_EQ(viz::PvdCollection::load(r->out / "contacts.pvd").entries().size(), 21u);
+
+    // summary.json and the log: the open scene's measures, no biaxial one
+    const toml::table& s = r->summary;
+    for (const char* key : {"peak_stress_ratio", "eps11_at_peak", "final_stress_ratio", "final_epsv",
+                            "peak_boundary_ratio", "membrane_load_share_max", "initial_area_m2", "band"})
+      EXPECT_FALSE(s.contains(key)) << key;
+    EXPECT_EQ(s["cycles"].value_or(0), 20000);
+    EXPECT_EQ(s["initial"]["kinetic_energy"].value_or(0.0), h.at(0, "kinetic_energy"));
+    EXPECT_EQ(s["final"]["kinetic_energy"].value_or(0.0), h.at(200, "kinetic_energy"));
+    EXPECT_EQ(s["final"]["momentum_x"].value_or(0.0), h.at(200, "momentum_x"));
+    EXPECT_EQ(s["final"]["angular_momentum"].value_or(0.0), h.at(200, "angular_momentum"));
+    EXPECT_EQ(s["final"]["contacts"].value_or(-1), 0);
+    const std::string log = slurp(r->out / "log.txt");
+    EXPECT_EQ(log.find("stress ratio"), std::string::npos) << log;
+    EXPECT_NE(log.find("done: 20000 cycles"), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(r->out / "stages")) << "no analysis frames: nothing to analyse";
+    EXPECT_FALSE(fs::exists(r->out / "bands.csv"));
+  }
+  const double ke_smooth = smooth.h.at(200, "kinetic_energy"), ke_rough = rough.h.at(200, "kinetic_energy");
+  std::cout << "[ open scene ] kinetic energy " << ke0 << " J/m -> " << ke_smooth << " (smooth), " << ke_rough
+            << " (rough); momentum_x error " << smooth.h.at(200, "momentum_x") - px0 << ", "
+            << rough.h.at(200, "momentum_x") - px0 << '\n';
+  EXPECT_NEAR(ke_smooth, ke0, 1e-4 * ke0);  // measured 3e-5 (5.6e-3 at dt = 1e-5: the error goes as dt^2)
+  EXPECT_EQ(smooth.h.at(200, "rotational_energy"), smooth.h.at(0, "rotational_energy"));  // no torque without friction
+  EXPECT_LT(ke_rough, 0.99 * ke0);  // the dashpots and the slider took energy
+  EXPECT_NE(rough.h.at(200, "rotational_energy"), rough.h.at(0, "rotational_energy"));  // friction spins them
+  fs::remove_all(dir);
+}
+
+// An open scene stopped (SIGINT) after a cycle that is no multiple of anything and resumed ends
+// with the files of one never stopped: history.csv, final.state, the .pvd series; summary.json's
+// initial measures came through the checkpoint.
+TEST(OpenScene, StoppedAndResumedItEndsBitIdentical) {
+  const fs::path dir = fresh_dir("open_resume");
+  const std::vector<std::string> law = {"contact.mu=0.5", "contact.damping_ratio=0.3", "contact.alpha=1"};
+  const OpenRun whole = collide(dir, "whole", law);
+  collide(dir, "stopped", law, 7777);
+  EXPECT_TRUE(fs::exists(dir / "stopped" / "checkpoint.state"));
+  const OpenRun resumed = collide(dir, "stopped", law, -1, true);
+  for (const char* f : {"history.csv", "final.state", "particles.pvd", "contacts.pvd", "particles_0020.vtu"})
+    EXPECT_TRUE(slurp(dir / "whole" / f) == slurp(dir / "stopped" / f)) << f << " differs";
+  EXPECT_EQ(resumed.summary["initial"]["kinetic_energy"].value_or(0.0), whole.h.at(0, "kinetic_energy"));
+  EXPECT_EQ(resumed.summary["resumed_after_cycle"].value_or(0), 7777);
+  EXPECT_FALSE(fs::exists(dir / "stopped" / "checkpoint.state"));
+  EXPECT_NE(slurp(dir / "stopped" / "log.txt").find("resume: from the checkpoint after cycle 7777 of 20000"),
+            std::string::npos);
   fs::remove_all(dir);
 }

@@ -77,7 +77,8 @@
 #define MDEM_SCENE_loading(X)                                                                           \
   X(loading, confining_pressure, double, 1.32e5, "Pa", positive(), "p0")                               \
   X(loading, cycles, std::int64_t, 300000, "-", at_least(1),                                            \
-    "compression cycles to the final axial strain (step_relax: the cycles of platen motion; sets the speed)") \
+    "compression cycles to the final axial strain (step_relax: the cycles of platen motion; sets the speed; " \
+    "boundaries = \"none\": the cycles of the run)")                                                     \
   X(loading, axial_strain, double, 0.055, "-", open_open(0, 0.5), "final eps11 (compression positive)") \
   X(loading, mode, std::string, "constant_rate", "", one_of("constant_rate|step_relax"),                \
     "constant platen speed, or steps of step_strain at that speed, each held until the "               \
@@ -129,12 +130,12 @@
 
 #define MDEM_SCENE_output(X)                                                                            \
   X(output, record_every, std::int64_t, 1000, "-", at_least(1), "cycles between history rows")         \
-  X(output, every, std::int64_t, 0, "-", at_least(0), "cycles between extra snapshots (0: stages only)") \
+  X(output, every, std::int64_t, 0, "-", at_least(0), "cycles between extra snapshots (0: stages only, or without boundaries the first and last cycle)") \
   X(output, stages, std::vector<double>, (std::vector<double>{0.0, 0.011, 0.022, 0.033, 0.044, 0.055}), "-", \
     any(), "eps11 of the snapshots, ascending, in [0, loading.axial_strain]")                           \
   X(output, contacts, bool, true, "", any(), "write the contacts VTU with every snapshot")              \
   X(output, checkpoint_every, std::int64_t, 20000, "-", at_least(0),                                    \
-    "compression cycles between checkpoints (0: only on SIGINT/SIGTERM)")
+    "cycles between checkpoints, in the preparation and in the compression (0: only on SIGINT/SIGTERM)")
 
 #define MDEM_SCENE_analysis(X)                                                                          \
   X(analysis, enabled, bool, true, "", any(), "analyse the stages when the run ends (also: mdem analyse DIR)") \

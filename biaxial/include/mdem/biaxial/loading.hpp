@@ -8,8 +8,8 @@
 //                  loading.relax_check cycles, at most loading.relax_max_cycles), step after step;
 //                  a row at the end of every hold (and at the reference assembly), a stage where
 //                  one ends at its strain
-// Without platens (specimen.boundaries = "none") nothing is loaded: rows every record_every
-// cycles, a stage at the first and the last cycle.
+// Without platens nothing is loaded: rows every record_every cycles, a stage at the first and the
+// last cycle (a scene with specimen.boundaries = "none" runs open_run.hpp's loop instead).
 #pragma once
 
 #include <cstddef>

@@ -1,7 +1,7 @@
 // What the biaxial test tells its driver while it runs, and where the driver steps in: the log, the
 // progress of each phase, the end of every preparation cycle (checkpoints, signals), and in the
-// compression the history rows, the snapshots, the evidence of a failure and the end of every cycle
-// (checkpoints). Every hook does nothing by default; app/ implements them with files.
+// compression (or an open scene's run) the history rows, the snapshots, the evidence of a failure
+// and the end of every cycle (checkpoints). Every hook does nothing by default; app/ implements them with files.
 #pragma once
 
 #include <string>
@@ -13,6 +13,7 @@ namespace mdem {
 
 struct CompressionState;  // compression.hpp
 struct PreparationState;  // phases.hpp
+struct OpenRecord;        // open_run.hpp
 
 /// One measured cycle of the compression: what history.csv and a snapshot record.
 struct Record {
@@ -50,7 +51,11 @@ class RunObserver {
   virtual void snapshot(const System& sys, const Record& r, int stage) { (void)sys, (void)r, (void)stage; }
   /// A disc escaped: the run fails right after this, with the system as it was found.
   virtual void escaped(const System& sys, const Record& r) { (void)sys, (void)r; }
-  /// The end of a compression cycle: s.cycle cycles are done (checkpoints; may throw to stop).
+  /// A history row and a snapshot of an open scene (open_run.hpp).
+  virtual void record_open(const System& sys, const OpenRecord& r) { (void)sys, (void)r; }
+  virtual void snapshot_open(const System& sys, const OpenRecord& r) { (void)sys, (void)r; }
+  /// The end of a compression cycle (or an open scene's): s.cycle cycles are done (checkpoints;
+  /// may throw to stop).
   virtual void after_cycle(System& sys, const CompressionState& s) { (void)sys, (void)s; }
   /// Appended to the message of a failure in the compression (e.g. which checkpoint is kept).
   [[nodiscard]] virtual std::string failure_note() const { return {}; }
