@@ -56,7 +56,8 @@ def done(runs):
 # cache, with the scene and overrides of the group's first run (every run of the group has the
 # same assembly-shaping values: KEY is their digest). A run block, not params: which run comes
 # first may change (a sweep grows) without rerunning the preparation, and so every run after it.
-# Not resumable (mdem does not checkpoint the preparation): a stopped one is prepared again.
+# Resumable as a run is: run_mdem.py --prepare goes on from the folder's checkpoint (mdem prepare
+# --resume), sees a complete preparation, or starts it (afresh with --force).
 rule prepare:
     output: touch(ASSEMBLIES + "/{key}.done")
     log: ASSEMBLIES + "/{key}.log"
@@ -64,8 +65,8 @@ rule prepare:
     threads: config["threads"]["prepare"]
     run:
         args = shlex.join(prepare_of(ASSEMBLIES + "/" + wildcards.key).args()).replace("{", "{{").replace("}", "}}")
-        shell("{config[mdem]} prepare " + args + " --out {ASSEMBLIES}/{wildcards.key} --threads {threads}"
-              " --force --quiet > {log} 2>&1")
+        shell("{PY} {SCRIPTS}/run_mdem.py --prepare --mdem {config[mdem]} --out {ASSEMBLIES}/{wildcards.key}"
+              " --threads {threads} --log {log} -- " + args)
 
 
 # One run: run_mdem.py starts it, continues it from its checkpoint (mdem run --resume), starts

@@ -1,8 +1,8 @@
 #!/usr/bin/python3
-"""One run of a study: start it, continue it, start it afresh, or see it is complete; then become
-`mdem run`.
+"""One run (or, with --prepare, one preparation) of a study: start it, continue it, start it
+afresh, or see it is complete; then become `mdem run` (`mdem prepare`).
 
-    run_mdem.py --mdem BIN --out DIR --threads N --log LOG -- SCENE [--set KEY=VALUE]...
+    run_mdem.py [--prepare] --mdem BIN --out DIR --threads N --log LOG -- SCENE [--set KEY=VALUE]...
 
 What the folder DIR holds decides (the scene compared is the effective scene of SCENE and the
 overrides, `mdem check`, run.threads aside: results do not depend on it):
@@ -12,7 +12,7 @@ overrides, `mdem check`, run.threads aside: results do not depend on it):
     (RUN.done), or of a run made before the workflow (scripts/reproduce.sh, mdem run).
   - DIR/checkpoint.state and the same scene: the run was interrupted (in its preparation or its
     compression):
-        mdem run --resume DIR --threads N
+        mdem run --resume DIR --threads N      (mdem prepare --resume DIR --threads N)
   - DIR missing or empty:                         mdem run SCENE --set ... --out DIR --threads N
   - anything else (a run of another scene, a run stopped before its first checkpoint):
                                                   the same with --force (a fresh run)
@@ -74,6 +74,7 @@ def decide(mdem, out, scene, sets):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--prepare", action="store_true", help="a preparation (mdem prepare) instead of a run")
     ap.add_argument("--mdem", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--threads", type=int, required=True)
@@ -101,12 +102,13 @@ def main():
         mode, why = decide(Mdem(a.mdem), a.out, a.scene, values)
     except StudyError as e:
         sys.exit("run_mdem: %s" % e)
+    command = "prepare" if a.prepare else "run"
     if mode == "done":
         cmd = []
     elif mode == "resume":
-        cmd = [a.mdem, "run", "--resume", a.out, "--threads", str(a.threads), "--quiet"]
+        cmd = [a.mdem, command, "--resume", a.out, "--threads", str(a.threads), "--quiet"]
     else:
-        cmd = [a.mdem, "run", a.scene] + sets + ["--out", a.out, "--threads", str(a.threads), "--quiet"]
+        cmd = [a.mdem, command, a.scene] + sets + ["--out", a.out, "--threads", str(a.threads), "--quiet"]
         if mode == "force":
             cmd.append("--force")
     line = "run_mdem: %s: %s: %s\n" % (time.strftime("%Y-%m-%d %H:%M:%S"), mode, why)
