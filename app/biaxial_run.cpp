@@ -317,8 +317,8 @@ Resumed resume_state(System& sys, const Scene& sc, const RunOptions& opt) {
   if (!fs::exists(file, ec)) {
     if (fs::exists(dir / "final.state", ec))
       throw InputError("--resume " + dir.string() + ": the run is complete (final.state is there, no checkpoint)");
-    if (fs::exists(dir / "reference.state", ec) && !fs::exists(dir / "history.csv", ec))
-      throw InputError("--resume " + dir.string() + ": the preparation is complete (reference.state is there, no "
+    if (fs::exists(dir / "summary.json", ec))
+      throw InputError("--resume " + dir.string() + ": the preparation is complete (summary.json is there, no "
                        "checkpoint)");
     throw InputError("--resume " + dir.string() + ": no checkpoint.state (the run stopped before its first "
                      "checkpoint); run it again with --force");
