@@ -576,8 +576,14 @@ int run_in_folder(System& sys, const Scene& sc, const RunOptions& opt, const Par
   // compression: the scene's law, platens at constant speed (or in steps)
   set_compression_laws(sys, sc);
   if (resume_compression) {
-    log(format("resume: from the checkpoint after compression cycle %lld of %lld (%s)", static_cast<long long>(ls.cycle),
-               static_cast<long long>(sc.loading.cycles), checkpoints.file().c_str()));
+    if (sc.loading.mode == "step_relax")  // its cycles are the steps' motion and their holds
+      log(format("resume: from the checkpoint after compression cycle %lld, in step %lld of %lld (%s)",
+                 static_cast<long long>(ls.cycle), static_cast<long long>(ls.step),
+                 static_cast<long long>(std::llround(sc.loading.axial_strain / sc.loading.step_strain)),
+                 checkpoints.file().c_str()));
+    else
+      log(format("resume: from the checkpoint after compression cycle %lld of %lld (%s)", static_cast<long long>(ls.cycle),
+                 static_cast<long long>(sc.loading.cycles), checkpoints.file().c_str()));
     // history.csv and the .pvd series back to the checkpoint (resume_state checked the rows)
     fs::resize_file(out.path("history.csv"), static_cast<std::uintmax_t>(ls.history_bytes));
   }
