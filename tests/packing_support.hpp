@@ -168,7 +168,7 @@ inline std::map<std::uint64_t, ContactRecord> contacts_by_key(const ContactList&
   std::map<std::uint64_t, ContactRecord> m;
   for (std::size_t c = 0; c < cl.size(); ++c)
     m[cl.key[c]] = {cl.u_s[c], cl.theta_r[c], cl.fn[c], cl.ft[c], cl.moment[c], cl.fx[c],
-                    cl.fy[c], cl.torque_i[c], cl.torque_j[c], cl.state[c]};
+                    cl.fy[c], cl.torque_i(c), cl.torque_j(c), cl.state[c]};
   return m;
 }
 inline std::map<std::pair<std::uint32_t, std::uint32_t>, WallContacts::Entry> wall_contacts_by_id(

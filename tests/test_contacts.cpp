@@ -253,8 +253,8 @@ void reference_against_fast(RollingLever lever, int cycles, std::size_t counts[6
       ASSERT_NEAR(a.fx[c], b.fx[c], f_tol) << "cycle " << n;
       ASSERT_NEAR(a.fy[c], b.fy[c], f_tol) << "cycle " << n;
       ASSERT_NEAR(a.moment[c], b.moment[c], m_tol) << "cycle " << n;
-      ASSERT_NEAR(a.torque_i[c], b.torque_i[c], m_tol) << "cycle " << n;
-      ASSERT_NEAR(a.torque_j[c], b.torque_j[c], m_tol) << "cycle " << n;
+      ASSERT_NEAR(a.torque_i(c), b.torque_i(c), m_tol) << "cycle " << n;
+      ASSERT_NEAR(a.torque_j(c), b.torque_j(c), m_tol) << "cycle " << n;
       ASSERT_NEAR(a.u_s[c], b.u_s[c], us_tol) << "cycle " << n;
       ASSERT_NEAR(a.theta_r[c], b.theta_r[c], tr_tol) << "cycle " << n;
       ++compared;
@@ -262,8 +262,8 @@ void reference_against_fast(RollingLever lever, int cycles, std::size_t counts[6
       sliding += (a.state[c] & ContactState::sliding) ? 1 : 0;
       rolling_slip += (a.state[c] & ContactState::rolling_slip) ? 1 : 0;
       const bool same = same_bits(a.fx[c], b.fx[c]) && same_bits(a.fy[c], b.fy[c]) &&
-                        same_bits(a.torque_i[c], b.torque_i[c]) &&
-                        same_bits(a.torque_j[c], b.torque_j[c]) && same_bits(a.u_s[c], b.u_s[c]) &&
+                        same_bits(a.torque_i(c), b.torque_i(c)) &&
+                        same_bits(a.torque_j(c), b.torque_j(c)) && same_bits(a.u_s[c], b.u_s[c]) &&
                         same_bits(a.theta_r[c], b.theta_r[c]);
       bit_different += !same;
       differs = differs || !same;
@@ -489,8 +489,8 @@ TEST(ContactsList, HistoryMergeAndGather) {
   for (std::size_t c = 0; c < cl.size(); ++c) {
     cl.fx[c] = 1.0 + static_cast<double>(c);
     cl.fy[c] = -0.5 * static_cast<double>(c);
-    cl.torque_i[c] = 0.25;
-    cl.torque_j[c] = -0.125;
+    cl.torque_i(c) = 0.25;
+    cl.torque_j(c) = -0.125;
   }
   gather_forces(p, cl);
   std::vector<double> fx(p.size(), 0.0), fy(p.size(), 0.0), tq(p.size(), 0.0);
@@ -499,8 +499,8 @@ TEST(ContactsList, HistoryMergeAndGather) {
     fy[cl.j[c]] += cl.fy[c];
     fx[cl.i[c]] -= cl.fx[c];
     fy[cl.i[c]] -= cl.fy[c];
-    tq[cl.i[c]] += cl.torque_i[c];
-    tq[cl.j[c]] += cl.torque_j[c];
+    tq[cl.i[c]] += cl.torque_i(c);
+    tq[cl.j[c]] += cl.torque_j(c);
   }
   for (std::size_t k = 0; k < p.size(); ++k) {
     // integers and dyadic fractions below 2^53: the sums are exact in any order

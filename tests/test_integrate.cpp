@@ -118,8 +118,8 @@ TEST(IntegrateConservation, MomentumAndAngularMomentumToRoundOff) {
       const double f = std::hypot(cl.fx[c], cl.fy[c]);
       fabs[cl.i[c]] += f;
       fabs[cl.j[c]] += f;
-      tabs[cl.i[c]] += std::abs(cl.torque_i[c]);
-      tabs[cl.j[c]] += std::abs(cl.torque_j[c]);
+      tabs[cl.i[c]] += std::abs(cl.torque_i(c));
+      tabs[cl.j[c]] += std::abs(cl.torque_j(c));
       max_moment = std::max(max_moment, std::abs(cl.moment[c]));
       if (cl.state[c] & ContactState::touching) {
         const double delta = p.radius[cl.i[c]] + p.radius[cl.j[c]] -

@@ -1094,11 +1094,14 @@ TEST(StabilityVariants, EachPickedVariantGivesTheGeneralLawsNumbersOnItsScenes) 
     if (a.state[c] != b.state[c]) return std::numeric_limits<std::int64_t>::max();
     std::int64_t d = 0;
     for (const auto f : {&ContactList::fx, &ContactList::fy, &ContactList::fn, &ContactList::ft,
-                         &ContactList::moment, &ContactList::torque_i, &ContactList::torque_j,
-                         &ContactList::u_s, &ContactList::theta_r}) {
+                         &ContactList::moment, &ContactList::u_s, &ContactList::theta_r}) {
       const double x = (a.*f)[c], y = (b.*f)[c];
       if (bits && !same_bits(x, y)) return std::numeric_limits<std::int64_t>::max();
       d = std::max(d, ulps(x, y));
+    }
+    for (const std::size_t t : {2 * c, 2 * c + 1}) {  // the torques on i and j
+      if (bits && !same_bits(a.torque[t], b.torque[t])) return std::numeric_limits<std::int64_t>::max();
+      d = std::max(d, ulps(a.torque[t], b.torque[t]));
     }
     return d;
   };

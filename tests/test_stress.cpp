@@ -252,7 +252,7 @@ TEST(StressCouple, ZeroWithoutRollingResistance) {
     const StressResult set = set_stress(sums, all_discs(s.particles), 0.01);
     const StressResult pair = pair_stress(s.particles, s.contacts, 0, s.contacts.size(), 0.01);
     double max_torque = 0.0;
-    for (std::size_t c = 0; c < s.contacts.size(); ++c) max_torque = std::max(max_torque, std::abs(s.contacts.torque_i[c]));
+    for (std::size_t c = 0; c < s.contacts.size(); ++c) max_torque = std::max(max_torque, std::abs(s.contacts.torque_i(c)));
     EXPECT_GT(max_torque, 1e-3);  // N m: sliding friction acts on the rotations
     if (alpha == 0.0) {
       EXPECT_EQ(set.couple(0), 0.0);

@@ -52,8 +52,7 @@ HWY_INLINE void contact_block(D d, const LawConstants<D>& k, RollingLever lever,
   // force on j: N n + T t, t = (-n_y, n_x)
   hn::StoreU(hn::MulSub(f.fn, g.nx, hn::Mul(f.ft, g.ny)), d, cl.fx.data() + c);
   hn::StoreU(hn::MulAdd(f.fn, g.ny, hn::Mul(f.ft, g.nx)), d, cl.fy.data() + c);
-  hn::StoreU(f.torque_i, d, cl.torque_i.data() + c);
-  hn::StoreU(f.torque_j, d, cl.torque_j.data() + c);
+  hn::StoreInterleaved2(f.torque_i, f.torque_j, d, cl.torque.data() + 2 * c);
   const hn::Rebind<std::uint64_t, D> du64;
   const auto bit = [&](Mask<D> m, std::uint64_t value) {
     return hn::IfThenElseZero(hn::RebindMask(du64, m), hn::Set(du64, value));
@@ -79,7 +78,61 @@ void contact_pass(D d, const ContactParams& p, const Particles& s, ContactList& 
   }
 }
 
+/// The gather of slices [s0, s1): per disc the sum of +-(fx, fy) and the torque of its entries,
+/// slot by slot (a lane per disc; a padded slot leaves its lane as it is), so each disc adds its
+/// contacts in the order of its CSR entries: the bits of the scalar loop
+///   fx = 0; for each entry: fx += (is_j ? 1 : -1) * cl.fx[c]; tq += cl.torque[entry].
+template <class D>
+void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std::size_t s1) {
+  constexpr std::size_t L = ContactList::gather_lanes;
+  const std::size_t lanes = hn::Lanes(d), np = p.size();
+  const hn::Rebind<std::uint32_t, D> du32;
+  const hn::Rebind<std::uint64_t, D> du64;
+  const hn::Rebind<std::int64_t, D> di64;
+  const auto none = hn::Set(du64, ContactList::no_entry), one = hn::Set(du64, 1);
+  const Vec<D> plus = hn::Set(d, 1.0), minus = hn::Set(d, -1.0), zero = hn::Zero(d);
+  const double* cfx = cl.fx.data();
+  const double* cfy = cl.fy.data();
+  const double* ctq = cl.torque.data();
+  for (std::size_t s = s0; s < s1; ++s) {
+    const std::uint32_t* slots = cl.slice_entry.data() + cl.slice_start[s];
+    const std::uint32_t width = cl.slice_width(s);
+    for (std::size_t g = 0; g < L; g += lanes) {
+      const std::size_t k0 = L * s + g;
+      if (k0 >= np) break;
+      Vec<D> fx = zero, fy = zero, tq = zero;
+      for (std::uint32_t u = 0; u < width; ++u) {
+        const auto e = hn::PromoteTo(du64, hn::LoadU(du32, slots + L * u + g));
+        const auto valid_u = hn::Ne(e, none);
+        const auto entry = hn::BitCast(di64, hn::IfThenElseZero(valid_u, e));  // 0: a valid index
+        const auto c = hn::ShiftRight<1>(entry);
+        const Mask<D> valid = hn::RebindMask(d, valid_u);
+        const Vec<D> sign = hn::IfThenElse(hn::RebindMask(d, hn::Eq(hn::And(e, one), one)), plus, minus);
+        fx = hn::IfThenElse(valid, hn::Add(fx, hn::Mul(sign, hn::GatherIndex(d, cfx, c))), fx);
+        fy = hn::IfThenElse(valid, hn::Add(fy, hn::Mul(sign, hn::GatherIndex(d, cfy, c))), fy);
+        tq = hn::IfThenElse(valid, hn::Add(tq, hn::GatherIndex(d, ctq, entry)), tq);
+      }
+      if (k0 + lanes <= np) {
+        hn::StoreU(fx, d, p.fx.data() + k0);
+        hn::StoreU(fy, d, p.fy.data() + k0);
+        hn::StoreU(tq, d, p.torque.data() + k0);
+      } else {
+        const Mask<D> in = hn::FirstN(d, np - k0);
+        hn::BlendedStore(fx, in, d, p.fx.data() + k0);
+        hn::BlendedStore(fy, in, d, p.fy.data() + k0);
+        hn::BlendedStore(tq, in, d, p.torque.data() + k0);
+      }
+    }
+  }
+}
+
 }  // namespace
+
+void GatherSlices(Particles& p, const ContactList& cl, std::size_t s0, std::size_t s1) {
+  const hn::ScalableTag<double> d;
+  if constexpr (hn::MaxLanes(d) <= ContactList::gather_lanes) gather_slices(d, p, cl, s0, s1);
+  else gather_slices(hn::CappedTag<double, ContactList::gather_lanes>(), p, cl, s0, s1);
+}
 
 void FastPass(const ContactParams& p, LawVariant v, const Particles& s, ContactList& cl,
               std::size_t begin, std::size_t end, double dt) {
@@ -106,6 +159,7 @@ namespace mdem {
 
 HWY_EXPORT(FastPass);
 HWY_EXPORT(ReferencePass);
+HWY_EXPORT(GatherSlices);
 
 PairClass classify_pair(const Particles& p, std::uint32_t i, std::uint32_t j) {
   const auto gi = p.group[i], gj = p.group[j];
@@ -205,7 +259,8 @@ void ContactList::rebuild_gather(const Particles& p) {
 
 void ContactList::gather_in_key_order(const Particles& p) {
   const std::size_t n = size();
-  for (auto* v : {&fx, &fy, &fn, &ft, &moment, &torque_i, &torque_j}) v->assign(n, 0.0);
+  for (auto* v : {&fx, &fy, &fn, &ft, &moment}) v->assign(n, 0.0);
+  torque.assign(2 * n, 0.0);
   state.assign(n, 0);
 
   // gather: per disc, its contacts ordered by partner id. Walking the contacts in key order
@@ -223,6 +278,22 @@ void ContactList::gather_in_key_order(const Particles& p) {
   std::vector<std::uint32_t> fill(gather_start.begin(), gather_start.end() - 1);
   for (const std::uint32_t c : key_order) gather_entry[fill[j[c]]++] = (c << 1) | 1u;
   for (const std::uint32_t c : key_order) gather_entry[fill[i[c]]++] = c << 1;
+
+  // the slices: each as wide as its disc of most entries
+  const std::size_t ns = (np + gather_lanes - 1) / gather_lanes;
+  slice_start.assign(ns + 1, 0);
+  for (std::size_t sl = 0; sl < ns; ++sl) {
+    std::uint32_t width = 0;
+    for (std::size_t k = gather_lanes * sl; k < std::min(np, gather_lanes * (sl + 1)); ++k)
+      width = std::max(width, gather_start[k + 1] - gather_start[k]);
+    slice_start[sl + 1] = slice_start[sl] + gather_lanes * width;
+  }
+  slice_entry.assign(slice_start[ns], no_entry);
+  for (std::size_t k = 0; k < np; ++k) {
+    const std::size_t sl = k / gather_lanes, lane = k % gather_lanes;
+    for (std::uint32_t u = 0; u < gather_start[k + 1] - gather_start[k]; ++u)
+      slice_entry[slice_start[sl] + gather_lanes * u + lane] = gather_entry[gather_start[k] + u];
+  }
 }
 
 std::vector<std::uint32_t> ContactList::contacts_in_key_order() const {
@@ -238,57 +309,40 @@ std::size_t ContactList::touching_count(std::size_t begin, std::size_t end) cons
   return n;
 }
 
+void pair_forces_block(const ContactParams& p, LawVariant v, const Particles& parts, ContactList& cl,
+                       std::size_t begin, std::size_t end, double dt, Kernel kernel) {
+  if (begin >= end) return;
+  if (kernel == Kernel::reference) HWY_DYNAMIC_DISPATCH(ReferencePass)(p, v, parts, cl, begin, end, dt);
+  else HWY_DYNAMIC_DISPATCH(FastPass)(p, v, parts, cl, begin, end, dt);
+}
+
 void pair_forces(const ContactParams& p, LawVariant v, const Particles& parts, ContactList& cl,
                  std::size_t begin, std::size_t end, double dt, Kernel kernel) {
   if (begin >= end) return;
   if (kernel == Kernel::reference) {
-    HWY_DYNAMIC_DISPATCH(ReferencePass)(p, v, parts, cl, begin, end, dt);
+    pair_forces_block(p, v, parts, cl, begin, end, dt, kernel);
     return;
   }
   // a static block of contacts per thread; the dispatch happens in each (it is thread-safe)
-  const auto b0 = static_cast<std::ptrdiff_t>(begin), b1 = static_cast<std::ptrdiff_t>(end);
-#pragma omp parallel if (b1 - b0 > parallel_threshold)
+  const auto n = static_cast<std::ptrdiff_t>(end - begin);
+#pragma omp parallel if (n > parallel_threshold)
   {
-    const std::ptrdiff_t nt = omp_get_num_threads(), t = omp_get_thread_num();
-    const std::ptrdiff_t chunk = (b1 - b0 + nt - 1) / nt;
-    const std::ptrdiff_t lo = std::min(b1, b0 + t * chunk), hi = std::min(b1, lo + chunk);
-    if (lo < hi)
-      HWY_DYNAMIC_DISPATCH(FastPass)(p, v, parts, cl, static_cast<std::size_t>(lo),
-                                     static_cast<std::size_t>(hi), dt);
+    const Block b = thread_block(end - begin, omp_get_thread_num(), omp_get_num_threads(), 8);
+    pair_forces_block(p, v, parts, cl, begin + b.begin, begin + b.end, dt, kernel);
   }
 }
 
+void gather_forces_block(Particles& parts, const ContactList& cl, std::size_t slice_begin,
+                         std::size_t slice_end) {
+  if (slice_begin < slice_end) HWY_DYNAMIC_DISPATCH(GatherSlices)(parts, cl, slice_begin, slice_end);
+}
+
 void gather_forces(Particles& parts, const ContactList& cl) {
-  const auto np = static_cast<std::ptrdiff_t>(parts.size());
-#pragma omp parallel if (np > parallel_threshold)
+  const std::size_t ns = cl.slices();
+#pragma omp parallel if (static_cast<std::ptrdiff_t>(parts.size()) > parallel_threshold)
   {
-    const std::uint32_t* __restrict start = cl.gather_start.data();
-    const std::uint32_t* __restrict entry = cl.gather_entry.data();
-    const double* __restrict cfx = cl.fx.data();
-    const double* __restrict cfy = cl.fy.data();
-    const double* __restrict cti = cl.torque_i.data();
-    const double* __restrict ctj = cl.torque_j.data();
-    double* __restrict pfx = parts.fx.data();
-    double* __restrict pfy = parts.fy.data();
-    double* __restrict ptq = parts.torque.data();
-    // the side of the disc as a sign and a select, not a branch (it is unpredictable: half the
-    // entries are each side); x + (-1) v == x - v, so the sums are the same bits
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t k = 0; k < np; ++k) {
-      double fx = 0.0, fy = 0.0, tq = 0.0;
-      const std::uint32_t e1 = start[k + 1];
-      for (std::uint32_t e = start[k]; e < e1; ++e) {
-        const std::uint32_t c = entry[e] >> 1;
-        const bool is_j = (entry[e] & 1u) != 0;
-        const double sign = is_j ? 1.0 : -1.0;
-        fx += sign * cfx[c];
-        fy += sign * cfy[c];
-        tq += is_j ? ctj[c] : cti[c];
-      }
-      pfx[k] = fx;
-      pfy[k] = fy;
-      ptq[k] = tq;
-    }
+    const Block b = thread_block(ns, omp_get_thread_num(), omp_get_num_threads());
+    gather_forces_block(parts, cl, b.begin, b.end);
   }
 }
 

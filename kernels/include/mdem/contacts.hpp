@@ -45,16 +45,35 @@ struct ContactList {
   aligned_vector<double> fx, fy;   // N, force on j (the force on i is its negative)
   aligned_vector<double> fn, ft;   // N, normal and shear force on j in the contact frame
   aligned_vector<double> moment;   // N m, rolling moment on i (-moment on j)
-  aligned_vector<double> torque_i, torque_j;  // N m
-  aligned_vector<std::uint8_t> state;         // ContactState bits
+  aligned_vector<double> torque;   // N m, two per contact: torque[2c] on i, torque[2c + 1] on j
+                                   // (a gather entry indexes it)
+  aligned_vector<std::uint8_t> state;  // ContactState bits
   // gather (CSR): entries of disc k are gather_entry[gather_start[k] .. gather_start[k+1]),
   // each (contact << 1) | (1 if the disc is j), ordered by partner id
   std::vector<std::uint32_t> gather_start, gather_entry;
+  // the same entries in slices of gather_lanes discs (sliced ELLPACK), the layout the gather runs
+  // on: slice s (discs [gather_lanes s, gather_lanes (s + 1))) holds slice_width(s) slots, slot
+  // by slot, gather_lanes entries each (entry u of disc gather_lanes s + l at
+  // slice_entry[slice_start[s] + gather_lanes u + l]), a disc's entries in its CSR order, padded
+  // with no_entry. One branch per slice instead of one per disc.
+  static constexpr std::uint32_t gather_lanes = 8;
+  static constexpr std::uint32_t no_entry = 0xffffffffu;
+  aligned_vector<std::uint32_t> slice_start;  // size slices + 1
+  aligned_vector<std::uint32_t> slice_entry;
   // the contacts in increasing key order (kept from one rebuild to the next: the history merge
   // walks it)
   std::vector<std::uint32_t> key_order;
 
   [[nodiscard]] std::size_t size() const { return i.size(); }
+  /// The torques of contact c on its two discs (N m).
+  [[nodiscard]] double& torque_i(std::size_t c) { return torque[2 * c]; }
+  [[nodiscard]] double& torque_j(std::size_t c) { return torque[2 * c + 1]; }
+  [[nodiscard]] double torque_i(std::size_t c) const { return torque[2 * c]; }
+  [[nodiscard]] double torque_j(std::size_t c) const { return torque[2 * c + 1]; }
+  [[nodiscard]] std::size_t slices() const { return slice_start.empty() ? 0 : slice_start.size() - 1; }
+  [[nodiscard]] std::uint32_t slice_width(std::size_t s) const {
+    return (slice_start[s + 1] - slice_start[s]) / gather_lanes;
+  }
 
   /// Replaces the pairs with `pairs` (from candidate_pairs), carrying over the history of every
   /// pair already present, and rebuilds the gather. Pairs of class `excluded` are dropped.
@@ -82,8 +101,15 @@ struct ContactList {
 /// threads. They give the same bits.
 void pair_forces(const ContactParams& p, LawVariant v, const Particles& parts, ContactList& cl,
                  std::size_t begin, std::size_t end, double dt, Kernel kernel);
+/// The same on the calling thread only (inside a parallel region: each thread its own block).
+void pair_forces_block(const ContactParams& p, LawVariant v, const Particles& parts, ContactList& cl,
+                       std::size_t begin, std::size_t end, double dt, Kernel kernel);
 
 /// Particle-wise gather: fx, fy, torque of every disc set to the sum over its contacts.
 void gather_forces(Particles& parts, const ContactList& cl);
+/// The same for the discs of slices [slice_begin, slice_end) (gather_lanes discs each, the last
+/// one possibly short), on the calling thread only.
+void gather_forces_block(Particles& parts, const ContactList& cl, std::size_t slice_begin,
+                         std::size_t slice_end);
 
 }  // namespace mdem
