@@ -15,6 +15,7 @@
 
 #include "mdem/health.hpp"
 #include "mdem/system.hpp"
+#include "mdem/threading.hpp"
 
 namespace mdem::test {
 
@@ -185,6 +186,16 @@ struct Threads {
   ~Threads() { omp_set_num_threads(previous); }
   Threads(const Threads&) = delete;
   Threads& operator=(const Threads&) = delete;
+};
+
+/// Threads every loop of a small system while it lives (the default threshold would keep a test's
+/// few thousand discs on one thread).
+struct ThreadEveryLoop {
+  std::ptrdiff_t previous = parallel_threshold;
+  ThreadEveryLoop() { parallel_threshold = 0; }
+  ~ThreadEveryLoop() { parallel_threshold = previous; }
+  ThreadEveryLoop(const ThreadEveryLoop&) = delete;
+  ThreadEveryLoop& operator=(const ThreadEveryLoop&) = delete;
 };
 
 }  // namespace mdem::test

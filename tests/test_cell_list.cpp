@@ -183,6 +183,34 @@ TEST(CellList, PairOrderIndependentOfThreadCount) {
   EXPECT_FALSE(one.empty());
 }
 
+TEST(CellList, CandidatePairsFollowTheScanOrder) {
+  // cells visited in a given order (here a seeded shuffle): the same set of pairs, listed cell
+  // by cell in that order (each pair under the cell of one of its two discs)
+  const Particles p = random_packing(packings[0]);
+  const double skin = 1e-3;
+  CellList cl;
+  cl.build(p, 2.0 * max_radius(p) + skin);
+  const auto row_major = as_id_set(p, candidate_pairs(p, cl, skin));
+  std::vector<std::uint32_t> scan(static_cast<std::size_t>(cl.nx) * static_cast<std::size_t>(cl.ny));
+  std::iota(scan.begin(), scan.end(), 0u);
+  std::shuffle(scan.begin(), scan.end(), std::mt19937_64(3));
+  std::vector<std::size_t> rank(scan.size());
+  for (std::size_t q = 0; q < scan.size(); ++q) rank[scan[q]] = q;
+  cl.scan = scan;
+  const auto pairs = candidate_pairs(p, cl, skin);
+  EXPECT_EQ(as_id_set(p, pairs), row_major);
+  std::size_t at = 0;  // the least rank the pairs so far allow
+  for (const PairIndex& pr : pairs) {
+    std::size_t ri = rank[static_cast<std::size_t>(cl.cell_y(p.y[pr.i]) * cl.nx + cl.cell_x(p.x[pr.i]))];
+    std::size_t rj = rank[static_cast<std::size_t>(cl.cell_y(p.y[pr.j]) * cl.nx + cl.cell_x(p.x[pr.j]))];
+    if (ri > rj) std::swap(ri, rj);
+    ASSERT_TRUE(ri >= at || rj >= at) << "a pair of an earlier cell after a later one";
+    at = ri >= at ? ri : rj;
+  }
+  cl.scan.pop_back();
+  EXPECT_THROW(candidate_pairs(p, cl, skin), std::logic_error);
+}
+
 TEST(CellList, EdgeCases) {
   // no disc, one disc, and discs on top of each other (distance 0 is a candidate)
   Particles p;

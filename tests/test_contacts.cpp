@@ -175,6 +175,7 @@ TEST(ContactsDeterminism, HistorySurvivesRebuildReorderAndSkin) {
 }
 
 TEST(ContactsDeterminism, OneThreadEqualsTwoThreads) {
+  const test::ThreadEveryLoop all;  // thread every loop of these 2000 discs
   BoxSpec spec;
   spec.nx = 50;
   spec.ny = 40;  // 2000 discs
@@ -508,6 +509,56 @@ TEST(ContactsList, HistoryMergeAndGather) {
     EXPECT_EQ(p.fy[k], fy[k]);
     EXPECT_EQ(p.torque[k], tq[k]);
   }
+}
+
+TEST(ContactsList, SlicedGatherGivesTheBitsOfTheCsrLoop) {
+  // The gather runs on the sliced layout, a SIMD lane per disc; each disc must add its entries in
+  // its CSR order, with the side's sign, exactly as the plain loop below does. A squeezed packing
+  // with a chain gives discs of 0 to 7 entries, open and touching contacts.
+  BoxSpec spec;
+  spec.nx = 37;  // 37 x 23 discs: the last slice is short
+  spec.ny = 23;
+  spec.chain_row = 5;
+  spec.side_walls = false;
+  spec.lid_speed = 0.5;
+  spec.seed = 12;
+  System s = make_box(spec);
+  for (int n = 0; n < 300; ++n) s.step();
+  s.compute_forces();
+  Particles p = s.particles;  // its forces: the contacts' alone (no walls, no links)
+  const ContactList& cl = s.contacts;
+  gather_forces(p, cl);
+  ASSERT_EQ(cl.slices(), (p.size() + ContactList::gather_lanes - 1) / ContactList::gather_lanes);
+  std::size_t widest = 0, entries = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    double fx = 0.0, fy = 0.0, tq = 0.0;
+    for (std::uint32_t e = cl.gather_start[k]; e < cl.gather_start[k + 1]; ++e) {
+      const std::uint32_t entry = cl.gather_entry[e], c = entry >> 1;
+      const double sign = (entry & 1u) ? 1.0 : -1.0;
+      fx += sign * cl.fx[c];
+      fy += sign * cl.fy[c];
+      tq += (entry & 1u) ? cl.torque_j(c) : cl.torque_i(c);
+    }
+    ASSERT_TRUE(same_bits(p.fx[k], fx) && same_bits(p.fy[k], fy) && same_bits(p.torque[k], tq)) << "disc " << k;
+    widest = std::max<std::size_t>(widest, cl.gather_start[k + 1] - cl.gather_start[k]);
+    entries += cl.gather_start[k + 1] - cl.gather_start[k];
+  }
+  // the layout: every CSR entry once, in its disc's lane, in order, the rest padding
+  std::size_t listed = 0;
+  for (std::size_t sl = 0; sl < cl.slices(); ++sl)
+    for (std::uint32_t u = 0; u < cl.slice_width(sl); ++u)
+      for (std::uint32_t l = 0; l < ContactList::gather_lanes; ++l) {
+        const std::size_t k = ContactList::gather_lanes * sl + l;
+        const std::uint32_t e = cl.slice_entry[cl.slice_start[sl] + ContactList::gather_lanes * u + l];
+        if (k < p.size() && u < cl.gather_start[k + 1] - cl.gather_start[k]) {
+          EXPECT_EQ(e, cl.gather_entry[cl.gather_start[k] + u]);
+          ++listed;
+        } else {
+          EXPECT_EQ(e, ContactList::no_entry);
+        }
+      }
+  EXPECT_EQ(listed, entries);
+  EXPECT_GE(widest, 5u);
 }
 
 TEST(ContactsList, PairForcesMatchTheLawPerContact) {

@@ -36,6 +36,7 @@ void CellList::build(const Particles& p, double min_cell) {
   nx = static_cast<int>(cx);
   ny = static_cast<int>(cy);
   const std::size_t ncell = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+  scan.clear();
   cell_start.assign(ncell + 1, 0);
   std::vector<std::uint32_t> cell_of(n);
   for (std::size_t k = 0; k < n; ++k) {
@@ -70,6 +71,8 @@ inline void test_pair(const Particles& p, std::uint32_t a, std::uint32_t b, doub
 
 std::vector<PairIndex> candidate_pairs(const Particles& p, const CellList& cl, double skin) {
   const int ncell = cl.nx * cl.ny;
+  if (!cl.scan.empty() && cl.scan.size() != static_cast<std::size_t>(ncell))
+    throw std::logic_error("cell list: the scan order does not list every cell");
   const int nthreads =
       static_cast<std::ptrdiff_t>(p.size()) > parallel_threshold ? omp_get_max_threads() : 1;
   std::vector<std::vector<PairIndex>> parts(static_cast<std::size_t>(nthreads));
@@ -80,7 +83,8 @@ std::vector<PairIndex> candidate_pairs(const Particles& p, const CellList& cl, d
     // static schedule: thread t gets a contiguous block of cells, so the concatenation below is
     // the serial order for any thread count.
 #pragma omp for schedule(static)
-    for (int c = 0; c < ncell; ++c) {
+    for (int q = 0; q < ncell; ++q) {
+      const int c = cl.scan.empty() ? q : static_cast<int>(cl.scan[static_cast<std::size_t>(q)]);
       const int cx = c % cl.nx, cy = c / cl.nx;
       const std::uint32_t b0 = cl.cell_start[static_cast<std::size_t>(c)];
       const std::uint32_t b1 = cl.cell_start[static_cast<std::size_t>(c) + 1];

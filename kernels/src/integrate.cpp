@@ -6,12 +6,32 @@
 #include <cmath>
 #include <limits>
 
+#include <omp.h>
+
 namespace mdem {
 
 namespace {
+// One disc's step, written once for the loops below (inlined, so the range loop vectorises).
 template <bool Damped>
-void leapfrog_impl(Particles& p, double dt, double gamma) {
-  const auto n = static_cast<std::ptrdiff_t>(p.size());
+inline void advance(double& x, double& y, double& vx, double& vy, double& w, double& th, double fx,
+                    double fy, double tq, double im, double ii, double dt, double gamma) {
+  double ax = fx, ay = fy, at = tq;
+  if constexpr (Damped) {
+    ax -= gamma * std::abs(ax) * (vx > 0 ? 1.0 : (vx < 0 ? -1.0 : 0.0));
+    ay -= gamma * std::abs(ay) * (vy > 0 ? 1.0 : (vy < 0 ? -1.0 : 0.0));
+    at -= gamma * std::abs(at) * (w > 0 ? 1.0 : (w < 0 ? -1.0 : 0.0));
+  }
+  vx += dt * ax * im;
+  vy += dt * ay * im;
+  w += dt * at * ii;
+  x += dt * vx;
+  y += dt * vy;
+  th += dt * w;
+}
+
+template <bool Damped, bool Held, bool Moved>
+double leapfrog_impl(Particles& p, double dt, double gamma, std::ptrdiff_t k0, std::ptrdiff_t k1,
+                     const LeapfrogScope& scope) {
   double* __restrict x = p.x.data();
   double* __restrict y = p.y.data();
   double* __restrict vx = p.vx.data();
@@ -23,27 +43,69 @@ void leapfrog_impl(Particles& p, double dt, double gamma) {
   const double* __restrict tq = p.torque.data();
   const double* __restrict im = p.inv_mass.data();
   const double* __restrict ii = p.inv_inertia.data();
-#pragma omp parallel for simd schedule(static) if (n > parallel_threshold)
-  for (std::ptrdiff_t k = 0; k < n; ++k) {
-    double ax = fx[k], ay = fy[k], at = tq[k];
-    if constexpr (Damped) {
-      ax -= gamma * std::abs(ax) * (vx[k] > 0 ? 1.0 : (vx[k] < 0 ? -1.0 : 0.0));
-      ay -= gamma * std::abs(ay) * (vy[k] > 0 ? 1.0 : (vy[k] < 0 ? -1.0 : 0.0));
-      at -= gamma * std::abs(at) * (w[k] > 0 ? 1.0 : (w[k] < 0 ? -1.0 : 0.0));
+  const std::uint8_t* __restrict hold = scope.hold;
+  const double* __restrict xr = scope.x_ref;
+  const double* __restrict yr = scope.y_ref;
+  double d2 = 0.0;
+#pragma omp simd reduction(max : d2)
+  for (std::ptrdiff_t k = k0; k < k1; ++k) {
+    double xk = x[k], yk = y[k], vxk = vx[k], vyk = vy[k], wk = w[k], thk = th[k];
+    advance<Damped>(xk, yk, vxk, vyk, wk, thk, fx[k], fy[k], tq[k], im[k], ii[k], dt, gamma);
+    bool move = true;
+    if constexpr (Held) move = hold[k] == 0;
+    if (move) {
+      x[k] = xk;
+      y[k] = yk;
+      vx[k] = vxk;
+      vy[k] = vyk;
+      w[k] = wk;
+      th[k] = thk;
     }
-    vx[k] += dt * ax * im[k];
-    vy[k] += dt * ay * im[k];
-    w[k] += dt * at * ii[k];
-    x[k] += dt * vx[k];
-    y[k] += dt * vy[k];
-    th[k] += dt * w[k];
+    if constexpr (Moved) {
+      const double dx = xk - xr[k], dy = yk - yr[k];
+      d2 = std::max(d2, move ? dx * dx + dy * dy : 0.0);
+    }
   }
+  return d2;
+}
+
+template <bool Damped>
+double leapfrog_dispatch(Particles& p, double dt, double gamma, std::ptrdiff_t k0, std::ptrdiff_t k1,
+                         const LeapfrogScope& s) {
+  if (s.hold) {
+    return s.x_ref ? leapfrog_impl<Damped, true, true>(p, dt, gamma, k0, k1, s)
+                   : leapfrog_impl<Damped, true, false>(p, dt, gamma, k0, k1, s);
+  }
+  return s.x_ref ? leapfrog_impl<Damped, false, true>(p, dt, gamma, k0, k1, s)
+                 : leapfrog_impl<Damped, false, false>(p, dt, gamma, k0, k1, s);
 }
 }  // namespace
 
+double leapfrog_block(Particles& p, double dt, double local_damping, std::size_t begin,
+                      std::size_t end, const LeapfrogScope& scope) {
+  const auto k0 = static_cast<std::ptrdiff_t>(begin), k1 = static_cast<std::ptrdiff_t>(end);
+  if (local_damping > 0.0) return leapfrog_dispatch<true>(p, dt, local_damping, k0, k1, scope);
+  return leapfrog_dispatch<false>(p, dt, 0.0, k0, k1, scope);
+}
+
+void leapfrog_discs(Particles& p, double dt, double local_damping, std::span<const std::uint32_t> discs) {
+  for (const std::uint32_t k : discs) {
+    if (local_damping > 0.0)
+      advance<true>(p.x[k], p.y[k], p.vx[k], p.vy[k], p.omega[k], p.theta[k], p.fx[k], p.fy[k],
+                    p.torque[k], p.inv_mass[k], p.inv_inertia[k], dt, local_damping);
+    else
+      advance<false>(p.x[k], p.y[k], p.vx[k], p.vy[k], p.omega[k], p.theta[k], p.fx[k], p.fy[k],
+                     p.torque[k], p.inv_mass[k], p.inv_inertia[k], dt, 0.0);
+  }
+}
+
 void leapfrog(Particles& p, double dt, double local_damping) {
-  if (local_damping > 0.0) leapfrog_impl<true>(p, dt, local_damping);
-  else leapfrog_impl<false>(p, dt, 0.0);
+  const std::size_t n = p.size();
+#pragma omp parallel if (static_cast<std::ptrdiff_t>(n) > parallel_threshold)
+  {
+    const Block b = thread_block(n, omp_get_thread_num(), omp_get_num_threads(), 8);
+    leapfrog_block(p, dt, local_damping, b.begin, b.end, {});
+  }
 }
 
 namespace {

@@ -2,6 +2,8 @@
 
 #include "mdem/threading.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -24,9 +26,8 @@ std::uint32_t morton(std::uint32_t x, std::uint32_t y) {
   return spread(x) | (spread(y) << 1);
 }
 
-// The discs in the order of their cells along the Z curve (cells in row-major order when the
-// grid exceeds 65536 cells a side), keeping the counting-sort order inside each cell.
-std::vector<std::uint32_t> morton_order(const CellList& cl) {
+// The cells along the Z curve (row-major when the grid exceeds 65536 cells a side).
+std::vector<std::uint32_t> morton_cells(const CellList& cl) {
   const auto ncell = static_cast<std::uint32_t>(cl.nx) * static_cast<std::uint32_t>(cl.ny);
   std::vector<std::uint32_t> cells(ncell);
   std::iota(cells.begin(), cells.end(), 0u);
@@ -36,12 +37,21 @@ std::vector<std::uint32_t> morton_order(const CellList& cl) {
       code[c] = morton(c % static_cast<std::uint32_t>(cl.nx), c / static_cast<std::uint32_t>(cl.nx));
     std::stable_sort(cells.begin(), cells.end(), [&](std::uint32_t a, std::uint32_t b) { return code[a] < code[b]; });
   }
+  return cells;
+}
+
+// The discs cell by cell in the order `cells`, keeping the counting-sort order inside each cell.
+std::vector<std::uint32_t> discs_in_cell_order(const CellList& cl, const std::vector<std::uint32_t>& cells) {
   std::vector<std::uint32_t> order;
   order.reserve(cl.sorted.size());
   for (const std::uint32_t c : cells)
     order.insert(order.end(), cl.sorted.begin() + cl.cell_start[c], cl.sorted.begin() + cl.cell_start[c + 1]);
   return order;
 }
+
+// Discs a block of the disc pass gathers and moves before the next: small enough that their
+// forces are still in L1 when the leapfrog reads them.
+constexpr std::size_t slices_per_block = 32;
 }  // namespace
 
 void System::rebuild() {
@@ -52,9 +62,14 @@ void System::rebuild() {
   cells_.build(p, cell);
   if (params.reorder) {
     // discs sorted along a Z-order (Morton) curve of their cells: neighbours in space are close in
-    // memory in both directions; each cell stays contiguous. Results do not depend on the order.
-    p.permute(morton_order(cells_));
-    cells_.build(p, cell);
+    // memory in both directions; each cell stays contiguous. The candidate pairs are then listed
+    // cell by cell along the same curve, i.e. in the arrays' order, so that a disc's contacts lie
+    // near its own place and each thread's contacts belong mostly to its own discs. Results do
+    // not depend on the order.
+    const std::vector<std::uint32_t> curve = morton_cells(cells_);
+    p.permute(discs_in_cell_order(cells_, curve));
+    cells_.build(p, cell);  // the same grid: the same positions, permuted
+    cells_.scan = curve;
   }
   const auto pairs = candidate_pairs(p, cells_, params.skin);
   contacts.rebuild(p, pairs);
@@ -69,7 +84,30 @@ void System::rebuild() {
   }
   stale_ = false;
   growth_since_build_ = 0.0;
+  moved2_ = 0.0;
+  moved_known_ = true;
+  mark_boundary_discs();
   ++rebuilds;
+}
+
+void System::mark_boundary_discs() {
+  const std::size_t n = particles.size();
+  held_.assign(n, 0);
+  for (const WallContacts::Entry& e : wall_contacts.entries)
+    if (e.particle < n) held_[e.particle] = 1;
+  for (const MembraneChain& m : membranes)
+    for (const std::uint32_t id : m.ids)
+      if (id < particles.index_of.size()) held_[particles.index_of[id]] = 1;
+  held_list_.clear();
+  for (std::uint32_t k = 0; k < n; ++k)
+    if (held_[k]) held_list_.push_back(k);
+  held_sig_ = boundary_signature();
+}
+
+std::size_t System::boundary_signature() const {
+  std::size_t s = wall_contacts.entries.size() * 1000003u + membranes.size();
+  for (const MembraneChain& m : membranes) s = s * 31u + m.ids.size();
+  return s;
 }
 
 System::BuildState System::build_state() const {
@@ -106,11 +144,12 @@ void System::restore_build_state(const BuildState& b) {
     e.nx = -walls[e.wall].wall.nx;
     e.ny = -walls[e.wall].wall.ny;
   }
+  mark_boundary_discs();
+  moved_known_ = false;  // measured afresh at the next force pass
   stale_ = b.stale;
 }
 
-bool System::needs_rebuild() const {
-  if (stale_ || x_build_.size() != particles.size()) return true;
+double System::max_displacement2() const {
   const auto n = static_cast<std::ptrdiff_t>(particles.size());
   const double* x = particles.x.data();
   const double* y = particles.y.data();
@@ -122,7 +161,13 @@ bool System::needs_rebuild() const {
     const double dx = x[k] - xb[k], dy = y[k] - yb[k];
     d2 = std::max(d2, dx * dx + dy * dy);
   }
-  const double d_disc = std::sqrt(d2) + growth_since_build_;
+  return d2;
+}
+
+bool System::needs_rebuild() const {
+  if (stale_ || x_build_.size() != particles.size()) return true;
+  // the displacements the last integrate() measured on its way, or measured now
+  const double d_disc = std::sqrt(moved_known_ ? moved2_ : max_displacement2()) + growth_since_build_;
   double d_wall = 0.0;
   for (std::size_t w = 0; w < walls.size(); ++w)
     d_wall = std::max(d_wall, std::hypot(walls[w].wall.px - wall_x_build_[w],
@@ -132,15 +177,22 @@ bool System::needs_rebuild() const {
   return 2.0 * d_disc > params.skin || d_disc + d_wall > params.skin;
 }
 
-void System::compute_forces() {
-  if (needs_rebuild()) rebuild();
+bool System::threaded() const { return static_cast<std::ptrdiff_t>(particles.size()) > parallel_threshold; }
+
+void System::contact_pass(int t, int nt) {
   const double dt = params.dt;
-  pair_forces(params.specimen, variant_for(params.specimen), particles, contacts, 0,
-              contacts.n_specimen, dt, params.kernel);
-  pair_forces(params.boundary, variant_for(params.boundary), particles, contacts,
-              contacts.n_specimen, contacts.size(), dt, params.kernel);
-  gather_forces(particles, contacts);
-  wall_contacts.apply(particles, walls, dt);
+  const std::size_t n_spec = contacts.n_specimen, n_bound = contacts.size() - n_spec;
+  if (params.kernel == Kernel::reference && t != 0) return;  // one contact at a time, one thread
+  const int share = params.kernel == Kernel::reference ? 1 : nt;
+  const Block a = thread_block(n_spec, t, share, 8), b = thread_block(n_bound, t, share, 8);
+  pair_forces_block(params.specimen, variant_for(params.specimen), particles, contacts, a.begin, a.end,
+                    dt, params.kernel);
+  pair_forces_block(params.boundary, variant_for(params.boundary), particles, contacts, n_spec + b.begin,
+                    n_spec + b.end, dt, params.kernel);
+}
+
+void System::boundary_forces() {
+  wall_contacts.apply(particles, walls, params.dt);
   for (MembraneChain& m : membranes) m.apply(particles);
 
   // the load the membrane end discs pass to the walls they are tied to
@@ -152,6 +204,46 @@ void System::compute_forces() {
   for (const MembraneChain& m : membranes) m.damp(particles);
 }
 
+void System::compute_forces() {
+  if (needs_rebuild()) rebuild();
+  if (held_sig_ != boundary_signature()) mark_boundary_discs();
+  const std::size_t ns = contacts.slices();
+#pragma omp parallel if (threaded())
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    contact_pass(t, nt);
+#pragma omp barrier
+    const Block b = thread_block(ns, t, nt);
+    gather_forces_block(particles, contacts, b.begin, b.end);
+  }
+  boundary_forces();
+}
+
+void System::step() {
+  if (needs_rebuild()) rebuild();
+  if (held_sig_ != boundary_signature()) mark_boundary_discs();
+  const std::size_t n = particles.size(), ns = contacts.slices();
+  const double dt = params.dt, damping = params.local_damping;
+  const LeapfrogScope scope{held_.data(), x_build_.data(), y_build_.data()};
+  double d2 = 0.0;
+#pragma omp parallel if (threaded()) reduction(max : d2)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    contact_pass(t, nt);
+#pragma omp barrier
+    // each disc: its forces, then (unless walls or membranes act on it) its step, block by block
+    const Block b = thread_block(ns, t, nt);
+    for (std::size_t s0 = b.begin; s0 < b.end; s0 += slices_per_block) {
+      const std::size_t s1 = std::min(b.end, s0 + slices_per_block);
+      gather_forces_block(particles, contacts, s0, s1);
+      const std::size_t k0 = ContactList::gather_lanes * s0, k1 = std::min(n, ContactList::gather_lanes * s1);
+      d2 = std::max(d2, leapfrog_block(particles, dt, damping, k0, k1, scope));
+    }
+  }
+  boundary_forces();
+  finish_integrate(d2);
+}
+
 void System::apply_end_constraints() {
   for_each_tied_end([&](std::uint32_t k, std::size_t w) {
     const Wall& wall = walls[w].wall;
@@ -161,12 +253,42 @@ void System::apply_end_constraints() {
 }
 
 void System::integrate() {
-  leapfrog(particles, params.dt, params.local_damping);
+  const std::size_t n = particles.size();
+  const bool tracked = held_.size() == n && x_build_.size() == n;
+  const LeapfrogScope scope = tracked ? LeapfrogScope{held_.data(), x_build_.data(), y_build_.data()} : LeapfrogScope{};
+  double d2 = 0.0;
+#pragma omp parallel if (threaded()) reduction(max : d2)
+  {
+    const Block b = thread_block(n, omp_get_thread_num(), omp_get_num_threads(), 8);
+    d2 = leapfrog_block(particles, params.dt, params.local_damping, b.begin, b.end, scope);
+  }
+  if (tracked) {
+    finish_integrate(d2);
+    return;
+  }
+  // not built yet for these discs: everything moved above, nothing measured
   for (WallSpec& ws : walls) {
     ws.wall.px += params.dt * ws.wall.vx;
     ws.wall.py += params.dt * ws.wall.vy;
   }
   apply_end_constraints();
+  moved_known_ = false;
+  ++cycle;
+}
+
+void System::finish_integrate(double d2) {
+  leapfrog_discs(particles, params.dt, params.local_damping, held_list_);
+  for (WallSpec& ws : walls) {
+    ws.wall.px += params.dt * ws.wall.vx;
+    ws.wall.py += params.dt * ws.wall.vy;
+  }
+  apply_end_constraints();
+  for (const std::uint32_t k : held_list_) {
+    const double dx = particles.x[k] - x_build_[k], dy = particles.y[k] - y_build_[k];
+    d2 = std::max(d2, dx * dx + dy * dy);
+  }
+  moved2_ = d2;
+  moved_known_ = true;
   ++cycle;
 }
 

@@ -15,6 +15,10 @@ struct CellList {
   int nx = 0, ny = 0;     // cells along x and y
   std::vector<std::uint32_t> cell_start;  // size nx*ny + 1: first entry of each cell in `sorted`
   std::vector<std::uint32_t> sorted;      // particle indices, cell by cell (row-major cells)
+  /// The order in which candidate_pairs() visits the cells (row-major cell ids); empty: row-major.
+  /// System sets it to the order its disc arrays are sorted in (a Z curve), so that the pairs come
+  /// out in the arrays' order: the contacts of a disc lie near its own place in memory.
+  std::vector<std::uint32_t> scan;
 
   /// Sorts the discs into cells of edge >= min_cell over their bounding box.
   void build(const Particles& p, double min_cell);
@@ -29,7 +33,8 @@ struct PairIndex {
 };
 
 /// All pairs whose centres are closer than r_i + r_j + skin, ordered by the cell of the first disc
-/// (deterministic, whatever the number of threads). The cells must be at least 2 r_max + skin.
+/// in the order of cells.scan (deterministic, whatever the number of threads). The cells must be at
+/// least 2 r_max + skin.
 std::vector<PairIndex> candidate_pairs(const Particles& p, const CellList& cells, double skin);
 
 /// The same set by an O(N^2) search, for tests.

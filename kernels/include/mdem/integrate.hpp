@@ -2,6 +2,9 @@
 //   v^{n+1/2} = v^{n-1/2} + dt F^n / m,   x^{n+1} = x^n + dt v^{n+1/2}   (and likewise omega, theta)
 #pragma once
 
+#include <cstdint>
+#include <span>
+
 #include "mdem/contact_law.hpp"
 #include "mdem/particles.hpp"
 
@@ -10,6 +13,20 @@ namespace mdem {
 /// Advances velocities and positions by dt (s). local_damping (-, 0 = off) is Cundall's
 /// non-viscous damping F_k -= gamma |F_k| sign(v_k), meant for specimen preparation only.
 void leapfrog(Particles& p, double dt, double local_damping);
+
+/// The discs' positions at the last neighbour-list build, for the displacement check folded into
+/// the leapfrog (m, array order), and the discs it leaves alone (hold[k] != 0).
+struct LeapfrogScope {
+  const std::uint8_t* hold = nullptr;  // nullptr: none held
+  const double* x_ref = nullptr;       // nullptr: no displacement wanted
+  const double* y_ref = nullptr;
+};
+/// leapfrog() of the discs [begin, end) not held, on the calling thread; returns the largest
+/// squared distance (m^2) of one of them from (x_ref, y_ref) after the step (0 without x_ref).
+double leapfrog_block(Particles& p, double dt, double local_damping, std::size_t begin,
+                      std::size_t end, const LeapfrogScope& scope);
+/// leapfrog() of the discs listed (array indices), on the calling thread; the same bits.
+void leapfrog_discs(Particles& p, double dt, double local_damping, std::span<const std::uint32_t> discs);
 
 /// Critical time step (s) of the explicit scheme, dashpots included. Each block (translation:
 /// mass m, stiffness k_n, dashpot c_n; rotation: inertia I, stiffness k_r + k_s r^2, dashpot

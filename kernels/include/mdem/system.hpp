@@ -3,6 +3,14 @@
 // One cycle (Cundall & Strack): [rebuild the candidate pairs if a disc moved more than half the
 // skin] -> contact-wise force pass -> particle-wise gather -> walls, links and pressure ->
 // leapfrog -> boundary kinematics (walls move, membrane end discs follow the platens).
+//
+// step() runs a cycle in one parallel region: the contact pass, a barrier, then one pass over the
+// discs that gathers each disc's forces and moves it, and measures how far it is from where it was
+// at the last rebuild (the neighbour check of the next cycle). The discs that walls and membranes
+// act on (a few hundred: membrane discs, discs near a wall) are held back in that pass; once it is
+// done one thread adds the boundary forces and moves them. compute_forces() then integrate() do
+// the same arithmetic in two regions (for the measures a run takes between the two); both give
+// the same bits on any number of threads.
 #pragma once
 
 #include <cstdint>
@@ -36,7 +44,9 @@ class System {
   std::uint64_t cycle = 0;     // cycles done
   std::uint64_t rebuilds = 0;  // candidate-list rebuilds done
 
-  /// Force the next compute_forces() to rebuild the candidate pairs (after editing the system).
+  /// Force the next compute_forces() to rebuild the candidate pairs. Call it after editing the
+  /// system by hand: after moving discs (the neighbour check measures the displacements that
+  /// integrate() makes, not edits of particles.x/y), adding discs, walls or membranes.
   void invalidate() { stale_ = true; }
 
   /// What decides when the candidate pairs are next rebuilt: the positions at the last rebuild
@@ -63,11 +73,8 @@ class System {
   void compute_forces();
   /// Leapfrog step and boundary kinematics.
   void integrate();
-  /// compute_forces() + integrate().
-  void step() {
-    compute_forces();
-    integrate();
-  }
+  /// compute_forces() + integrate() in one pass over the discs: the same bits.
+  void step();
 
   /// Force along the wall's inward normal that the discs exert on wall w (N per m), contacts only.
   [[nodiscard]] double wall_load(std::uint32_t w) const { return wall_contacts.wall_load(w); }
@@ -80,6 +87,22 @@ class System {
  private:
   void rebuild();
   [[nodiscard]] bool needs_rebuild() const;
+  /// The largest squared displacement (m^2) of a disc from its place at the last rebuild.
+  [[nodiscard]] double max_displacement2() const;
+  /// Marks the discs that walls and membranes act on (held back in the disc pass of step()).
+  void mark_boundary_discs();
+  /// What mark_boundary_discs() depends on, in short (the sizes of the wall contacts and chains):
+  /// a change without a rebuild (walls or membranes edited) marks them again.
+  [[nodiscard]] std::size_t boundary_signature() const;
+  /// Whether compute_forces/integrate/step thread this system.
+  [[nodiscard]] bool threaded() const;
+  /// The contact pass of thread t of nt (a static block of each pair class).
+  void contact_pass(int t, int nt);
+  /// Walls, membrane links and pressure, the end loads and the membranes' damping (serial).
+  void boundary_forces();
+  /// The rest of integrate() after the discs not held moved, d2 their largest squared
+  /// displacement: the held discs, the walls, the membrane ends; the neighbour check's value.
+  void finish_integrate(double d2);
   void apply_end_constraints();
   /// f(array index, wall index) for every membrane end disc tied to a wall.
   template <class F>
@@ -93,6 +116,11 @@ class System {
 
   bool stale_ = true;
   double growth_since_build_ = 0.0;  // m
+  double moved2_ = 0.0;       // m^2, max_displacement2() after the last integrate()
+  bool moved_known_ = false;  // moved2_ is that of the current positions
+  aligned_vector<std::uint8_t> held_;     // per disc: 1 if walls or membranes act on it
+  std::vector<std::uint32_t> held_list_;  // those discs, by array index
+  std::size_t held_sig_ = 0;              // boundary_signature() when they were marked
   CellList cells_;
   aligned_vector<double> x_build_, y_build_;
   std::vector<double> wall_x_build_, wall_y_build_;

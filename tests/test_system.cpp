@@ -1,0 +1,135 @@
+// Tests of one cycle of the System (kernels/include/mdem/system.hpp): step() in one pass over the
+// discs gives the bits of compute_forces() then integrate(), on 1, 2 and 3 threads, with walls, a
+// membrane chain and local damping acting; the neighbour check that integrate() folds into the
+// leapfrog rebuilds exactly when a disc has moved half the skin from where it was at the last
+// rebuild, measured here from the build positions System reports.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "mdem/system.hpp"
+#include "packing_support.hpp"
+
+namespace mdem {
+namespace {
+
+using test::BoxSpec;
+using test::make_box;
+using test::same_bits;
+using test::ThreadEveryLoop;
+using test::Threads;
+
+/// "" if every disc (by id) and every wall is bit for bit the same in a and b, else the first
+/// difference.
+std::string first_disc_difference(const System& a, const System& b) {
+  const Particles &pa = a.particles, &pb = b.particles;
+  if (pa.size() != pb.size()) return "sizes differ";
+  for (std::uint32_t id = 0; id < pa.size(); ++id) {
+    const std::uint32_t ka = pa.index_of[id], kb = pb.index_of[id];
+    const double va[9] = {pa.x[ka], pa.y[ka], pa.vx[ka], pa.vy[ka], pa.omega[ka],
+                          pa.theta[ka], pa.fx[ka], pa.fy[ka], pa.torque[ka]};
+    const double vb[9] = {pb.x[kb], pb.y[kb], pb.vx[kb], pb.vy[kb], pb.omega[kb],
+                          pb.theta[kb], pb.fx[kb], pb.fy[kb], pb.torque[kb]};
+    for (int f = 0; f < 9; ++f)
+      if (!same_bits(va[f], vb[f]))
+        return "disc " + std::to_string(id) + " field " + std::to_string(f);
+  }
+  for (std::size_t w = 0; w < a.walls.size(); ++w)
+    if (!same_bits(a.walls[w].wall.py, b.walls[w].wall.py) || !same_bits(a.wall_load(w), b.wall_load(w)))
+      return "wall " + std::to_string(w);
+  return {};
+}
+
+// A lid squeezing a packing with a membrane chain across it out sideways: wall contacts, links,
+// the chain's pressure and local damping, boundary pairs, rebuilds every few cycles.
+BoxSpec squeezed_box() {
+  BoxSpec spec;
+  spec.nx = 30;
+  spec.ny = 24;
+  spec.chain_row = 9;
+  spec.side_walls = false;
+  spec.lid_speed = 0.5;  // m/s
+  spec.seed = 33;
+  return spec;
+}
+
+TEST(SystemCycle, StepGivesTheBitsOfComputeForcesThenIntegrate) {
+  const ThreadEveryLoop all;
+  System initial = make_box(squeezed_box());
+  initial.membranes[0].pressure = 2.0e4;  // Pa: the chain's follower pressure acts too
+  initial.params.local_damping = 0.3;     // the damped leapfrog
+  for (const int threads : {1, 2, 3}) {
+    const Threads t(threads);
+    System fused = initial, split = initial;
+    for (int n = 0; n < 1500; ++n) {
+      fused.step();
+      split.compute_forces();
+      split.integrate();
+      if (n % 100 == 99) {
+        const std::string diff = first_disc_difference(fused, split);
+        ASSERT_TRUE(diff.empty()) << threads << " threads, cycle " << n + 1 << ": " << diff;
+      }
+    }
+    EXPECT_EQ(fused.rebuilds, split.rebuilds);
+    EXPECT_GT(fused.rebuilds, 10u) << "the lid made the discs move: rebuilds were exercised";
+    EXPECT_EQ(fused.cycle, 1500u);
+  }
+}
+
+TEST(SystemCycle, RebuildsExactlyWhenADiscMovedHalfTheSkin) {
+  // Before every cycle: is a rebuild due by the rule of system.hpp, from the positions now and
+  // those at the last rebuild (build_state)? The count of rebuilds must follow.
+  const ThreadEveryLoop all;
+  const Threads t(2);
+  System s = make_box(squeezed_box());
+  s.step();  // the first build
+  std::uint64_t due = 0;
+  const int cycles = 2000;
+  for (int n = 0; n < cycles; ++n) {
+    const System::BuildState b = s.build_state();
+    double d_disc = 0.0;
+    for (std::size_t k = 0; k < s.particles.size(); ++k)
+      d_disc = std::max(d_disc, std::hypot(s.particles.x[k] - b.x[k], s.particles.y[k] - b.y[k]));
+    double d_wall = 0.0;
+    for (std::size_t w = 0; w < s.walls.size(); ++w)
+      d_wall = std::max(d_wall, std::hypot(s.walls[w].wall.px - b.wall_x[w], s.walls[w].wall.py - b.wall_y[w]));
+    const double skin = s.params.skin;
+    // not on the threshold itself, where the order of the square root could decide
+    const double margin = 1e-12;
+    const bool clearly_due = 2.0 * d_disc > skin * (1 + margin) || d_disc + d_wall > skin * (1 + margin);
+    const bool clearly_not = 2.0 * d_disc < skin * (1 - margin) && d_disc + d_wall < skin * (1 - margin);
+    const std::uint64_t before = s.rebuilds;
+    s.step();
+    if (clearly_due) {
+      EXPECT_EQ(s.rebuilds, before + 1) << "cycle " << n << ": a disc moved " << d_disc << " m";
+      ++due;
+    }
+    if (clearly_not) {
+      EXPECT_EQ(s.rebuilds, before) << "cycle " << n << ": at most " << d_disc << " m";
+    }
+  }
+  EXPECT_GT(due, 20u);
+}
+
+TEST(SystemCycle, HandMovedDiscsNeedInvalidate) {
+  // integrate() measures the displacements it makes; a disc moved by hand beyond half the skin
+  // is rebuilt for once invalidate() says so: it then meets the disc it was moved onto.
+  System s = make_box(squeezed_box());
+  s.step();
+  const std::uint32_t a = s.particles.index_of[0], b = s.particles.index_of[200];
+  s.particles.x[a] = s.particles.x[b];
+  s.particles.y[a] = s.particles.y[b] + 1.5 * s.particles.radius[b];
+  s.invalidate();
+  const std::uint64_t before = s.rebuilds;
+  s.compute_forces();
+  EXPECT_EQ(s.rebuilds, before + 1);
+  bool found = false;
+  for (std::size_t c = 0; c < s.contacts.size(); ++c)
+    found = found || s.contacts.key[c] == contact_key(0, 200);
+  EXPECT_TRUE(found);
+}
+
+}  // namespace
+}  // namespace mdem
