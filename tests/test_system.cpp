@@ -46,8 +46,8 @@ std::string first_disc_difference(const System& a, const System& b) {
 // the chain's pressure and local damping, boundary pairs, rebuilds every few cycles.
 BoxSpec squeezed_box() {
   BoxSpec spec;
-  spec.nx = 30;
-  spec.ny = 24;
+  spec.nx = 31;  // 713 discs: the last block of the disc pass is not a whole vector
+  spec.ny = 23;
   spec.chain_row = 9;
   spec.side_walls = false;
   spec.lid_speed = 0.5;  // m/s

@@ -1,102 +1,145 @@
+// The leapfrog on Highway vectors (a disc per lane), dispatched at run time like the contact
+// passes; the critical time step below is plain C++.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "src/integrate.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+
+#include <hwy/highway.h>
+
 #include "mdem/integrate.hpp"
 
-#include "mdem/threading.hpp"
-
-#include <algorithm>
-#include <cmath>
-#include <limits>
-
-#include <omp.h>
-
-namespace mdem {
-
+HWY_BEFORE_NAMESPACE();
+namespace mdem::HWY_NAMESPACE {
 namespace {
-// One disc's step, written once for the loops below (inlined, so the range loop vectorises).
-template <bool Damped>
-inline void advance(double& x, double& y, double& vx, double& vy, double& w, double& th, double fx,
-                    double fy, double tq, double im, double ii, double dt, double gamma) {
-  double ax = fx, ay = fy, at = tq;
-  if constexpr (Damped) {
-    ax -= gamma * std::abs(ax) * (vx > 0 ? 1.0 : (vx < 0 ? -1.0 : 0.0));
-    ay -= gamma * std::abs(ay) * (vy > 0 ? 1.0 : (vy < 0 ? -1.0 : 0.0));
-    at -= gamma * std::abs(at) * (w > 0 ? 1.0 : (w < 0 ? -1.0 : 0.0));
-  }
-  vx += dt * ax * im;
-  vy += dt * ay * im;
-  w += dt * at * ii;
-  x += dt * vx;
-  y += dt * vy;
-  th += dt * w;
+namespace hn = hwy::HWY_NAMESPACE;
+template <class D>
+using Vec = hn::Vec<D>;
+
+/// -1, 0, +1 as v < 0, v = 0 (or NaN), v > 0.
+template <class D>
+HWY_INLINE Vec<D> sign_of(D d, Vec<D> v) {
+  const Vec<D> zero = hn::Zero(d);
+  return hn::IfThenElse(hn::Gt(v, zero), hn::Set(d, 1.0), hn::IfThenElse(hn::Lt(v, zero), hn::Set(d, -1.0), zero));
 }
 
-template <bool Damped, bool Held, bool Moved>
-double leapfrog_impl(Particles& p, double dt, double gamma, std::ptrdiff_t k0, std::ptrdiff_t k1,
-                     const LeapfrogScope& scope) {
-  double* __restrict x = p.x.data();
-  double* __restrict y = p.y.data();
-  double* __restrict vx = p.vx.data();
-  double* __restrict vy = p.vy.data();
-  double* __restrict w = p.omega.data();
-  double* __restrict th = p.theta.data();
-  const double* __restrict fx = p.fx.data();
-  const double* __restrict fy = p.fy.data();
-  const double* __restrict tq = p.torque.data();
-  const double* __restrict im = p.inv_mass.data();
-  const double* __restrict ii = p.inv_inertia.data();
-  const std::uint8_t* __restrict hold = scope.hold;
-  const double* __restrict xr = scope.x_ref;
-  const double* __restrict yr = scope.y_ref;
-  double d2 = 0.0;
-#pragma omp simd reduction(max : d2)
-  for (std::ptrdiff_t k = k0; k < k1; ++k) {
-    double xk = x[k], yk = y[k], vxk = vx[k], vyk = vy[k], wk = w[k], thk = th[k];
-    advance<Damped>(xk, yk, vxk, vyk, wk, thk, fx[k], fy[k], tq[k], im[k], ii[k], dt, gamma);
-    bool move = true;
-    if constexpr (Held) move = hold[k] == 0;
-    if (move) {
-      x[k] = xk;
-      y[k] = yk;
-      vx[k] = vxk;
-      vy[k] = vyk;
-      w[k] = wk;
-      th[k] = thk;
+/// The state of the discs [k, k + lanes), advanced by one step:
+///   v += dt F/m (F less gamma |F| sign(v) when damped), x += dt v; omega and theta alike.
+template <bool Damped, class D>
+struct Step {
+  Vec<D> x, y, vx, vy, w, th;
+  HWY_INLINE Step(D d, const Particles& p, std::size_t k, Vec<D> dt, Vec<D> gamma)
+      : x(hn::LoadU(d, p.x.data() + k)), y(hn::LoadU(d, p.y.data() + k)), vx(hn::LoadU(d, p.vx.data() + k)),
+        vy(hn::LoadU(d, p.vy.data() + k)), w(hn::LoadU(d, p.omega.data() + k)), th(hn::LoadU(d, p.theta.data() + k)) {
+    Vec<D> ax = hn::LoadU(d, p.fx.data() + k), ay = hn::LoadU(d, p.fy.data() + k), at = hn::LoadU(d, p.torque.data() + k);
+    if constexpr (Damped) {
+      ax = hn::Sub(ax, hn::Mul(hn::Mul(gamma, hn::Abs(ax)), sign_of(d, vx)));
+      ay = hn::Sub(ay, hn::Mul(hn::Mul(gamma, hn::Abs(ay)), sign_of(d, vy)));
+      at = hn::Sub(at, hn::Mul(hn::Mul(gamma, hn::Abs(at)), sign_of(d, w)));
     }
-    if constexpr (Moved) {
-      const double dx = xk - xr[k], dy = yk - yr[k];
-      d2 = std::max(d2, move ? dx * dx + dy * dy : 0.0);
-    }
+    const Vec<D> im = hn::LoadU(d, p.inv_mass.data() + k), ii = hn::LoadU(d, p.inv_inertia.data() + k);
+    vx = hn::Add(vx, hn::Mul(hn::Mul(dt, ax), im));
+    vy = hn::Add(vy, hn::Mul(hn::Mul(dt, ay), im));
+    w = hn::Add(w, hn::Mul(hn::Mul(dt, at), ii));
+    x = hn::Add(x, hn::Mul(dt, vx));
+    y = hn::Add(y, hn::Mul(dt, vy));
+    th = hn::Add(th, hn::Mul(dt, w));
+  }
+  HWY_INLINE void store(D d, Particles& p, std::size_t k) const {
+    hn::StoreU(x, d, p.x.data() + k);
+    hn::StoreU(y, d, p.y.data() + k);
+    hn::StoreU(vx, d, p.vx.data() + k);
+    hn::StoreU(vy, d, p.vy.data() + k);
+    hn::StoreU(w, d, p.omega.data() + k);
+    hn::StoreU(th, d, p.theta.data() + k);
+  }
+  HWY_INLINE void store(D d, Particles& p, std::size_t k, hn::Mask<D> m) const {
+    hn::BlendedStore(x, m, d, p.x.data() + k);
+    hn::BlendedStore(y, m, d, p.y.data() + k);
+    hn::BlendedStore(vx, m, d, p.vx.data() + k);
+    hn::BlendedStore(vy, m, d, p.vy.data() + k);
+    hn::BlendedStore(w, m, d, p.omega.data() + k);
+    hn::BlendedStore(th, m, d, p.theta.data() + k);
+  }
+};
+
+/// The discs [k, k + lanes) not held: moved; returns the running maximum of their squared
+/// distance from (x_ref, y_ref).
+template <bool Damped, class D>
+HWY_INLINE Vec<D> step_lanes(D d, Particles& p, std::size_t k, Vec<D> dt, Vec<D> gamma, const LeapfrogScope& s,
+                             Vec<D> d2) {
+  const Step<Damped, D> st(d, p, k, dt, gamma);
+  hn::Mask<D> move = hn::FirstN(d, hn::Lanes(d));
+  if (s.hold) {
+    const hn::Rebind<std::uint8_t, D> du8;
+    const hn::Rebind<std::uint32_t, D> du32;
+    const hn::Rebind<std::uint64_t, D> du64;
+    const auto held = hn::PromoteTo(du64, hn::PromoteTo(du32, hn::LoadU(du8, s.hold + k)));
+    // the FirstN keeps a one-lane vector's mask to its lane (its register's other lanes compare
+    // equal too, and a blended store would write them)
+    move = hn::And(hn::RebindMask(d, hn::Eq(held, hn::Zero(du64))), hn::FirstN(d, hn::Lanes(d)));
+    st.store(d, p, k, move);
+  } else {
+    st.store(d, p, k);
+  }
+  if (s.x_ref) {
+    const Vec<D> dx = hn::Sub(st.x, hn::LoadU(d, s.x_ref + k)), dy = hn::Sub(st.y, hn::LoadU(d, s.y_ref + k));
+    d2 = hn::Max(d2, hn::IfThenElseZero(move, hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy))));
   }
   return d2;
 }
 
 template <bool Damped>
-double leapfrog_dispatch(Particles& p, double dt, double gamma, std::ptrdiff_t k0, std::ptrdiff_t k1,
-                         const LeapfrogScope& s) {
-  if (s.hold) {
-    return s.x_ref ? leapfrog_impl<Damped, true, true>(p, dt, gamma, k0, k1, s)
-                   : leapfrog_impl<Damped, true, false>(p, dt, gamma, k0, k1, s);
-  }
-  return s.x_ref ? leapfrog_impl<Damped, false, true>(p, dt, gamma, k0, k1, s)
-                 : leapfrog_impl<Damped, false, false>(p, dt, gamma, k0, k1, s);
+double leapfrog_range(Particles& p, double dt, double gamma, std::size_t k0, std::size_t k1, const LeapfrogScope& s) {
+  const hn::ScalableTag<double> d;
+  const hn::CappedTag<double, 1> d1;
+  const std::size_t lanes = hn::Lanes(d);
+  auto d2 = hn::Zero(d);
+  std::size_t k = k0;
+  for (; k + lanes <= k1; k += lanes) d2 = step_lanes<Damped>(d, p, k, hn::Set(d, dt), hn::Set(d, gamma), s, d2);
+  auto d2_tail = hn::Zero(d1);
+  for (; k < k1; ++k) d2_tail = step_lanes<Damped>(d1, p, k, hn::Set(d1, dt), hn::Set(d1, gamma), s, d2_tail);
+  return std::max(hn::GetLane(hn::MaxOfLanes(d, d2)), hn::GetLane(d2_tail));
 }
+
 }  // namespace
+
+double LeapfrogBlock(Particles& p, double dt, double gamma, std::size_t k0, std::size_t k1, const LeapfrogScope& s) {
+  return gamma > 0.0 ? leapfrog_range<true>(p, dt, gamma, k0, k1, s) : leapfrog_range<false>(p, dt, 0.0, k0, k1, s);
+}
+
+void LeapfrogDiscs(Particles& p, double dt, double gamma, const std::uint32_t* discs, std::size_t n) {
+  const hn::CappedTag<double, 1> d1;
+  for (std::size_t q = 0; q < n; ++q) {
+    if (gamma > 0.0) Step<true, decltype(d1)>(d1, p, discs[q], hn::Set(d1, dt), hn::Set(d1, gamma)).store(d1, p, discs[q]);
+    else Step<false, decltype(d1)>(d1, p, discs[q], hn::Set(d1, dt), hn::Zero(d1)).store(d1, p, discs[q]);
+  }
+}
+
+}  // namespace mdem::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "mdem/threading.hpp"
+
+namespace mdem {
+
+HWY_EXPORT(LeapfrogBlock);
+HWY_EXPORT(LeapfrogDiscs);
 
 double leapfrog_block(Particles& p, double dt, double local_damping, std::size_t begin,
                       std::size_t end, const LeapfrogScope& scope) {
-  const auto k0 = static_cast<std::ptrdiff_t>(begin), k1 = static_cast<std::ptrdiff_t>(end);
-  if (local_damping > 0.0) return leapfrog_dispatch<true>(p, dt, local_damping, k0, k1, scope);
-  return leapfrog_dispatch<false>(p, dt, 0.0, k0, k1, scope);
+  if (begin >= end) return 0.0;
+  return HWY_DYNAMIC_DISPATCH(LeapfrogBlock)(p, dt, local_damping, begin, end, scope);
 }
 
 void leapfrog_discs(Particles& p, double dt, double local_damping, std::span<const std::uint32_t> discs) {
-  for (const std::uint32_t k : discs) {
-    if (local_damping > 0.0)
-      advance<true>(p.x[k], p.y[k], p.vx[k], p.vy[k], p.omega[k], p.theta[k], p.fx[k], p.fy[k],
-                    p.torque[k], p.inv_mass[k], p.inv_inertia[k], dt, local_damping);
-    else
-      advance<false>(p.x[k], p.y[k], p.vx[k], p.vy[k], p.omega[k], p.theta[k], p.fx[k], p.fy[k],
-                     p.torque[k], p.inv_mass[k], p.inv_inertia[k], dt, 0.0);
-  }
+  if (!discs.empty()) HWY_DYNAMIC_DISPATCH(LeapfrogDiscs)(p, dt, local_damping, discs.data(), discs.size());
 }
 
 void leapfrog(Particles& p, double dt, double local_damping) {
@@ -157,3 +200,4 @@ double critical_time_step(const ContactParams& c, const Particles& p, bool rolli
 }
 
 }  // namespace mdem
+#endif  // HWY_ONCE
