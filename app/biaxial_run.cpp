@@ -208,6 +208,18 @@ void compute_forces_checked(System& sys, const std::string& phase, const std::st
   }
 }
 
+/// A whole cycle (System::step: compute_forces() then integrate() in one pass, the same bits),
+/// with compute_forces_checked's report; `where` makes the text of it only if it is needed.
+template <class Where>
+void step_checked(System& sys, const std::string& phase, const Where& where) {
+  try {
+    sys.step();
+  } catch (const std::runtime_error& e) {
+    check_finite(sys, phase, where());
+    throw std::runtime_error(phase + ": " + e.what() + " at cycle " + std::to_string(sys.cycle) + where());
+  }
+}
+
 /// Runs until the equilibrium criterion holds `stable_checks` times in a row, or max_cycles.
 /// The platens (and, without membranes, the side walls) are under stress control. Returns whether
 /// it converged.
@@ -735,16 +747,42 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
     sys.walls[wall_top].wall.vy = -0.5 * v_closing;
   };
   std::int64_t cycles_done = c_start;
+  // constant rate: a stage snapshot is due at cycle c (eps11 from the walls, which the force pass
+  // does not move)
+  auto stage_due = [&](std::int64_t c, double eps11) {
+    return platens ? next_stage < sc.output.stages.size() &&
+                         eps11 >= sc.output.stages[next_stage] - 0.5 * v / h0 * sc.time.dt
+                   : (c == 0 || c == cycles);
+  };
+  auto where = [&](std::int64_t c) { return fmt(" (compression cycle %lld)", static_cast<long long>(c)) + checkpoints.kept(); };
+  auto end_of_cycle = [&](std::int64_t c) {
+    if (opt.after_cycle) opt.after_cycle(sys, c + 1);
+    if (checkpoints.due(c + 1)) {
+      LoopState s = loop_state(c + 1);
+      s.step = step;
+      s.holding = holding;
+      s.hold_cycles = hold_cycles;
+      s.holds_at_max = holds_at_max;
+      checkpoints.save(sys, s);
+    }
+  };
   for (std::int64_t c = c_start;; ++c) {
-    compute_forces_checked(sys, "compress", fmt(" (compression cycle %lld)", static_cast<long long>(c)) +
-                                                checkpoints.kept());
+    // a constant-rate cycle that records nothing and is not the last: nothing reads its forces
+    // before its leapfrog, so it runs as one System::step (one pass over the discs)
+    if (!steps && c < cycles && c % sc.output.record_every != 0 &&
+        !(sc.output.every > 0 && c > 0 && c % sc.output.every == 0) &&
+        !stage_due(c, platens ? (h0 - specimen_height(sys)) / h0 : 0.0)) {
+      step_checked(sys, "compress", [&] { return where(c); });
+      cycles_done = c;
+      end_of_cycle(c);
+      continue;
+    }
+    compute_forces_checked(sys, "compress", where(c));
     const double eps11 = platens ? (h0 - specimen_height(sys)) / h0 : 0.0;
     bool stage = false, record = false, finished = false;
     std::optional<BiaxialMeasures> measured;
     if (!steps) {
-      stage = platens ? next_stage < sc.output.stages.size() &&
-                            eps11 >= sc.output.stages[next_stage] - 0.5 * v / h0 * sc.time.dt
-                      : (c == 0 || c == cycles);
+      stage = stage_due(c, eps11);
       record = c % sc.output.record_every == 0 || c == cycles || stage;
       finished = c >= cycles;
     } else {
@@ -835,15 +873,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
       set_platen_speed(std::min(v, std::max(remaining, 0.0) / sc.time.dt));
     }
     sys.integrate();
-    if (opt.after_cycle) opt.after_cycle(sys, c + 1);
-    if (checkpoints.due(c + 1)) {
-      LoopState s = loop_state(c + 1);
-      s.step = step;
-      s.holding = holding;
-      s.hold_cycles = hold_cycles;
-      s.holds_at_max = holds_at_max;
-      checkpoints.save(sys, s);
-    }
+    end_of_cycle(c);
   }
   progress.done();
   const double comp_seconds = std::chrono::duration<double>(Clock::now() - t_comp).count();
