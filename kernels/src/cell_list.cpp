@@ -69,6 +69,30 @@ inline void test_pair(const Particles& p, std::uint32_t a, std::uint32_t b, doub
 }
 }  // namespace
 
+namespace {
+// The candidates of disc a among the discs sorted[u0, u1) of the cell list, stored from out[n] on
+// (room for u1 - u0 of them); returns the new count. The same tests as test_pair, in the same
+// order, but every test stores its pair and only a hit advances the count: no branch per test
+// (a hit is unpredictable, and so is which disc has the lower id).
+inline std::size_t test_range(const Particles& p, const std::uint32_t* sorted, std::uint32_t a,
+                              std::uint32_t u0, std::uint32_t u1, double skin, PairIndex* out,
+                              std::size_t n) {
+  const double xa = p.x[a], ya = p.y[a], ra = p.radius[a];
+  const std::uint32_t ida = p.id[a];
+  for (std::uint32_t u = u0; u < u1; ++u) {
+    const std::uint32_t b = sorted[u];
+    const double dx = p.x[b] - xa, dy = p.y[b] - ya;
+    const double reach = ra + p.radius[b] + skin;
+    const bool hit = dx * dx + dy * dy < reach * reach;
+    // lower id first, by a mask (g++ makes a jump of the ?: here)
+    const std::uint32_t swap = (a ^ b) & (0u - static_cast<std::uint32_t>(p.id[b] < ida));
+    out[n] = PairIndex{a ^ swap, b ^ swap};
+    n += hit ? 1 : 0;
+  }
+  return n;
+}
+}  // namespace
+
 std::vector<PairIndex> candidate_pairs(const Particles& p, const CellList& cl, double skin) {
   const int ncell = cl.nx * cl.ny;
   if (!cl.scan.empty() && cl.scan.size() != static_cast<std::size_t>(ncell))
@@ -79,7 +103,9 @@ std::vector<PairIndex> candidate_pairs(const Particles& p, const CellList& cl, d
 #pragma omp parallel num_threads(nthreads)
   {
     auto& out = parts[static_cast<std::size_t>(omp_get_thread_num())];
-    out.reserve(static_cast<std::size_t>(3 * p.size() / static_cast<std::size_t>(nthreads) + 16));
+    out.resize(static_cast<std::size_t>(3 * p.size() / static_cast<std::size_t>(nthreads) + 16));
+    std::size_t n = 0;
+    const std::uint32_t* sorted = cl.sorted.data();
     // static schedule: thread t gets a contiguous block of cells, so the concatenation below is
     // the serial order for any thread count.
 #pragma omp for schedule(static)
@@ -88,20 +114,30 @@ std::vector<PairIndex> candidate_pairs(const Particles& p, const CellList& cl, d
       const int cx = c % cl.nx, cy = c / cl.nx;
       const std::uint32_t b0 = cl.cell_start[static_cast<std::size_t>(c)];
       const std::uint32_t b1 = cl.cell_start[static_cast<std::size_t>(c) + 1];
+      if (b0 == b1) continue;
+      // half stencil: the cell itself (the discs after each), east, and the three cells of the
+      // row above
+      std::uint32_t from[4], to[4];
+      std::uint32_t reach = 0;  // discs in the four neighbour cells
+      static constexpr int off[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+      for (int o = 0; o < 4; ++o) {
+        const int ex = cx + off[o][0], ey = cy + off[o][1];
+        from[o] = to[o] = 0;
+        if (ex < 0 || ex >= cl.nx || ey >= cl.ny) continue;
+        const auto e = static_cast<std::size_t>(ey * cl.nx + ex);
+        from[o] = cl.cell_start[e];
+        to[o] = cl.cell_start[e + 1];
+        reach += to[o] - from[o];
+      }
       for (std::uint32_t s = b0; s < b1; ++s) {
-        const std::uint32_t a = cl.sorted[s];
-        for (std::uint32_t u = s + 1; u < b1; ++u) test_pair(p, a, cl.sorted[u], skin, out);
-        // half stencil: east, and the three cells of the row above
-        static constexpr int off[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
-        for (const auto& o : off) {
-          const int ex = cx + o[0], ey = cy + o[1];
-          if (ex < 0 || ex >= cl.nx || ey >= cl.ny) continue;
-          const auto e = static_cast<std::size_t>(ey * cl.nx + ex);
-          for (std::uint32_t u = cl.cell_start[e]; u < cl.cell_start[e + 1]; ++u)
-            test_pair(p, a, cl.sorted[u], skin, out);
-        }
+        const std::size_t room = n + (b1 - s - 1) + reach;
+        if (room > out.size()) out.resize(std::max(room, 2 * out.size()));
+        const std::uint32_t a = sorted[s];
+        n = test_range(p, sorted, a, s + 1, b1, skin, out.data(), n);
+        for (int o = 0; o < 4; ++o) n = test_range(p, sorted, a, from[o], to[o], skin, out.data(), n);
       }
     }
+    out.resize(n);
   }
   std::vector<PairIndex> all;
   std::size_t total = 0;
