@@ -17,7 +17,7 @@
 //       run_scene's measures every record_every cycles). Each repetition starts from the same
 //       set-up reference, does 10 untimed cycles (the first builds the contact list), then times
 //       1000 cycles (MDEM_BIAXIAL_CYCLES=n in the environment: n, for smoke tests), at 1 and 2
-//       threads. Counters as bench_cycle.cpp's: discs/s (disc-cycles per second, membrane discs
+//       threads and (threads:0) at the count the system picks cycle by cycle (adapt_threads). Counters as bench_cycle.cpp's: discs/s (disc-cycles per second, membrane discs
 //       included), s/pair, pairs and touching contacts at the end, rebuilds per cycle.
 //   BM_boundaries  the boundary part of one force pass (System::compute_forces): the disc-wall
 //       contacts (WallContacts::apply) and the membranes (MembraneChain::apply, then damp), on
@@ -130,9 +130,9 @@ const Reference* reference_or_skip(benchmark::State& state) {
 void BM_biaxial_cycle(benchmark::State& state) {
   const Reference* ref = reference_or_skip(state);
   if (!ref) return;
-  const int threads = static_cast<int>(state.range(0));
-  use_threads(state, threads);
+  const bool adapt = use_threads(state, static_cast<int>(state.range(0)));
   System sys = ref->start;
+  sys.params.adapt_threads = adapt;
   for (int k = 0; k < warmup_cycles; ++k) sys.step();
   const std::uint64_t rebuilds0 = sys.rebuilds;
   for (auto _ : state) {
@@ -140,6 +140,7 @@ void BM_biaxial_cycle(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
   cycle_counters(state, sys, rebuilds0);
+  governor_counters(state, sys);
   state.SetLabel(ref->file.filename().string());
 }
 
@@ -150,6 +151,7 @@ void BM_biaxial_cycle(benchmark::State& state) {
       ->ArgNames({"threads"})
       ->Arg(1)
       ->Arg(2)
+      ->Arg(0)  // the count chosen cycle by cycle (SystemParams::adapt_threads), up to the cores
       ->Iterations(cycles)
       ->UseRealTime()
       ->Apply(spread_statistics)

@@ -27,10 +27,25 @@ inline const Packing* packing_or_skip(benchmark::State& state) {
   return p;
 }
 
-/// Sets the OpenMP thread count for this benchmark and records it as a counter.
-inline void use_threads(benchmark::State& state, int threads) {
-  omp_set_num_threads(threads);
-  state.counters["omp_threads"] = threads;  // not "threads": Google Benchmark has its own
+/// Sets the OpenMP thread count for this benchmark and records it as a counter. threads = 0: as
+/// many as the machine has cores, with the count chosen cycle by cycle from their speed
+/// (SystemParams::adapt_threads); returns whether that is asked for.
+inline bool use_threads(benchmark::State& state, int threads) {
+  const bool adapt = threads == 0;
+  omp_set_num_threads(adapt ? omp_get_num_procs() : threads);
+  state.counters["omp_threads"] = adapt ? omp_get_num_procs() : threads;  // not "threads": Google Benchmark has its own
+  if (adapt) state.counters["adapt"] = 1;
+  return adapt;
+}
+
+/// After the timed loop of a system run with adapt_threads: the last measured time per cycle on
+/// 1 and on all threads, and the count it ended on.
+inline void governor_counters(benchmark::State& state, const System& sys) {
+  if (!sys.params.adapt_threads) return;
+  const ThreadGovernor& g = sys.governor();
+  state.counters["gov_threads"] = g.threads();
+  state.counters["gov_s_1"] = g.seconds_per_cycle(1);
+  state.counters["gov_s_all"] = g.seconds_per_cycle(g.max_threads());
 }
 
 /// Rate (per second) of `n` items done per iteration.
@@ -71,13 +86,15 @@ inline void cycle_counters(benchmark::State& state, const System& sys, std::uint
 
 /// Times one System::step a benchmark iteration on packing `pk` with the Table 1 law (alpha), the
 /// given kernel and, if `held`, its edge discs held in place after every step (bench_cycle.cpp
-/// explains why); 10 untimed cycles first (the first builds the lists). Sets cycle_counters and
-/// "held".
-inline void time_cycles(benchmark::State& state, const Packing& pk, double alpha, Kernel kernel, bool held) {
+/// explains why); 10 untimed cycles first (the first builds the lists); `adapt`: the thread count
+/// chosen by the system (use_threads(state, 0)). Sets cycle_counters and "held".
+inline void time_cycles(benchmark::State& state, const Packing& pk, double alpha, Kernel kernel, bool held,
+                        bool adapt = false) {
   constexpr int warmup_cycles = 10;
   System sys;
   sys.particles = pk.particles;
   sys.params = table1_system(alpha, kernel);
+  sys.params.adapt_threads = adapt;
   const Frame frame = held ? edge_frame(pk, sys.params.skin) : Frame{};
   if (held) frame.restore(sys.particles);
   sys.invalidate();
@@ -92,6 +109,7 @@ inline void time_cycles(benchmark::State& state, const Packing& pk, double alpha
     benchmark::ClobberMemory();
   }
   cycle_counters(state, sys, rebuilds0);
+  governor_counters(state, sys);
   state.counters["held"] = static_cast<double>(frame.ids.size());
 }
 

@@ -24,21 +24,23 @@ namespace {
 
 constexpr int timed_cycles = 1000;  // per repetition
 
-// arg 0 alpha (-), arg 1 kernel (0 reference, 1 fast), arg 2 threads, arg 3 frame (0 free, 1 held)
+// arg 0 alpha (-), arg 1 kernel (0 reference, 1 fast), arg 2 threads (0: adapted, up to the
+// cores), arg 3 frame (0 free, 1 held)
 void BM_system_step(benchmark::State& state) {
   const Packing* pk = packing_or_skip(state);
   if (!pk) return;
   const double alpha = static_cast<double>(state.range(0));
   const Kernel kernel = state.range(1) ? Kernel::fast : Kernel::reference;
-  use_threads(state, static_cast<int>(state.range(2)));
+  const bool adapt = use_threads(state, static_cast<int>(state.range(2)));
   const bool held = state.range(3) != 0;
-  time_cycles(state, *pk, alpha, kernel, held);
+  time_cycles(state, *pk, alpha, kernel, held, adapt);
 }
 BENCHMARK(BM_system_step)
     ->ArgNames({"alpha", "fast", "threads", "frame"})
     ->Args({5, 0, 1, 1})
     ->ArgsProduct({{0, 5}, {1}, {1, 2}, {1}})
     ->ArgsProduct({{5}, {1}, {1, 2}, {0}})
+    ->Args({5, 1, 0, 1})  // threads 0: the count chosen cycle by cycle (SystemParams::adapt_threads)
     ->Iterations(timed_cycles)
     ->UseRealTime()->Apply(spread_statistics)
     ->Unit(benchmark::kMicrosecond);

@@ -7,6 +7,7 @@ add_library(mdem_kernels
   src/integrate.cpp
   src/stress.cpp
   src/system.cpp
+  src/threading.cpp
   src/biaxial.cpp
   src/health.cpp
 )

@@ -78,6 +78,27 @@ TEST(SystemCycle, StepGivesTheBitsOfComputeForcesThenIntegrate) {
   }
 }
 
+TEST(SystemCycle, AdaptedThreadCountsGiveTheBitsOfOneThread) {
+  // params.adapt_threads switches between 1 and 2 threads during the run (its probes): no bit
+  // changes
+  const ThreadEveryLoop all;
+  const System initial = make_box(squeezed_box());
+  System one = initial, adapted = initial;
+  adapted.params.adapt_threads = true;
+  {
+    const Threads t(1);
+    for (int n = 0; n < 3000; ++n) one.step();
+  }
+  {
+    const Threads t(2);
+    for (int n = 0; n < 3000; ++n) adapted.step();
+  }
+  EXPECT_GT(adapted.governor().seconds_per_cycle(1), 0.0) << "it tried 1 thread";
+  EXPECT_GT(adapted.governor().seconds_per_cycle(2), 0.0) << "and 2";
+  const std::string diff = first_disc_difference(one, adapted);
+  EXPECT_TRUE(diff.empty()) << diff;
+}
+
 TEST(SystemCycle, RebuildsExactlyWhenADiscMovedHalfTheSkin) {
   // Before every cycle: is a rebuild due by the rule of system.hpp, from the positions now and
   // those at the last rebuild (build_state)? The count of rebuilds must follow.

@@ -93,12 +93,13 @@ inline std::size_t test_range(const Particles& p, const std::uint32_t* sorted, s
 }
 }  // namespace
 
-std::vector<PairIndex> candidate_pairs(const Particles& p, const CellList& cl, double skin) {
+std::vector<PairIndex> candidate_pairs(const Particles& p, const CellList& cl, double skin, int threads) {
   const int ncell = cl.nx * cl.ny;
   if (!cl.scan.empty() && cl.scan.size() != static_cast<std::size_t>(ncell))
     throw std::logic_error("cell list: the scan order does not list every cell");
-  const int nthreads =
-      static_cast<std::ptrdiff_t>(p.size()) > parallel_threshold ? omp_get_max_threads() : 1;
+  const int nthreads = static_cast<std::ptrdiff_t>(p.size()) > parallel_threshold
+                           ? (threads > 0 ? threads : omp_get_max_threads())
+                           : 1;
   std::vector<std::vector<PairIndex>> parts(static_cast<std::size_t>(nthreads));
 #pragma omp parallel num_threads(nthreads)
   {

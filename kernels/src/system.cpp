@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 
@@ -71,7 +72,7 @@ void System::rebuild() {
     cells_.build(p, cell);  // the same grid: the same positions, permuted
     cells_.scan = curve;
   }
-  const auto pairs = candidate_pairs(p, cells_, params.skin);
+  const auto pairs = candidate_pairs(p, cells_, params.skin, team());
   contacts.rebuild(p, pairs);
   wall_contacts.rebuild(p, walls, params.skin);
   x_build_.assign(p.x.begin(), p.x.end());
@@ -179,6 +180,13 @@ bool System::needs_rebuild() const {
 
 bool System::threaded() const { return static_cast<std::ptrdiff_t>(particles.size()) > parallel_threshold; }
 
+int System::team() {
+  const int all = omp_get_max_threads();
+  if (!params.adapt_threads) return all;
+  if (governor_.max_threads() != all) governor_ = ThreadGovernor(all);
+  return governor_.threads();
+}
+
 void System::contact_pass(int t, int nt) {
   const double dt = params.dt;
   const std::size_t n_spec = contacts.n_specimen, n_bound = contacts.size() - n_spec;
@@ -205,10 +213,12 @@ void System::boundary_forces() {
 }
 
 void System::compute_forces() {
-  if (needs_rebuild()) rebuild();
+  const bool rebuilt = needs_rebuild();
+  if (rebuilt) rebuild();
   if (held_sig_ != boundary_signature()) mark_boundary_discs();
+  const auto t0 = std::chrono::steady_clock::now();
   const std::size_t ns = contacts.slices();
-#pragma omp parallel if (threaded())
+#pragma omp parallel if (threaded()) num_threads(team())
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     contact_pass(t, nt);
@@ -217,16 +227,20 @@ void System::compute_forces() {
     gather_forces_block(particles, contacts, b.begin, b.end);
   }
   boundary_forces();
+  // the governor times this cycle once integrate() ends it (unless it rebuilt)
+  forces_seconds_ = rebuilt ? -1.0 : std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void System::step() {
-  if (needs_rebuild()) rebuild();
+  const bool rebuilt = needs_rebuild();
+  if (rebuilt) rebuild();
   if (held_sig_ != boundary_signature()) mark_boundary_discs();
+  const auto t0 = std::chrono::steady_clock::now();
   const std::size_t n = particles.size(), ns = contacts.slices();
   const double dt = params.dt, damping = params.local_damping;
   const LeapfrogScope scope{held_.data(), x_build_.data(), y_build_.data()};
   double d2 = 0.0;
-#pragma omp parallel if (threaded()) reduction(max : d2)
+#pragma omp parallel if (threaded()) num_threads(team()) reduction(max : d2)
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     contact_pass(t, nt);
@@ -242,6 +256,9 @@ void System::step() {
   }
   boundary_forces();
   finish_integrate(d2);
+  // the governor times the cycles alike: not those that rebuilt the contact list
+  if (params.adapt_threads && !rebuilt)
+    governor_.measured(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 }
 
 void System::apply_end_constraints() {
@@ -253,17 +270,21 @@ void System::apply_end_constraints() {
 }
 
 void System::integrate() {
+  const auto t0 = std::chrono::steady_clock::now();
   const std::size_t n = particles.size();
   const bool tracked = held_.size() == n && x_build_.size() == n;
   const LeapfrogScope scope = tracked ? LeapfrogScope{held_.data(), x_build_.data(), y_build_.data()} : LeapfrogScope{};
   double d2 = 0.0;
-#pragma omp parallel if (threaded()) reduction(max : d2)
+#pragma omp parallel if (threaded()) num_threads(team()) reduction(max : d2)
   {
     const Block b = thread_block(n, omp_get_thread_num(), omp_get_num_threads(), 8);
     d2 = leapfrog_block(particles, params.dt, params.local_damping, b.begin, b.end, scope);
   }
   if (tracked) {
     finish_integrate(d2);
+    if (params.adapt_threads && forces_seconds_ >= 0.0)
+      governor_.measured(forces_seconds_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    forces_seconds_ = -1.0;
     return;
   }
   // not built yet for these discs: everything moved above, nothing measured

@@ -35,7 +35,8 @@ struct PairIndex {
 /// All pairs whose centres are closer than r_i + r_j + skin, ordered by the cell of the first disc
 /// in the order of cells.scan (deterministic, whatever the number of threads). The cells must be at
 /// least 2 r_max + skin.
-std::vector<PairIndex> candidate_pairs(const Particles& p, const CellList& cells, double skin);
+/// threads: 0 for omp_get_max_threads().
+std::vector<PairIndex> candidate_pairs(const Particles& p, const CellList& cells, double skin, int threads = 0);
 
 /// The same set by an O(N^2) search, for tests.
 std::vector<PairIndex> candidate_pairs_brute_force(const Particles& p, double skin);

@@ -20,6 +20,7 @@
 #include "mdem/cell_list.hpp"
 #include "mdem/contacts.hpp"
 #include "mdem/particles.hpp"
+#include "mdem/threading.hpp"
 
 namespace mdem {
 
@@ -31,6 +32,8 @@ struct SystemParams {
   double local_damping = 0.0;    // -, Cundall local damping (preparation only; 0 = off)
   Kernel kernel = Kernel::fast;  // contact-wise kernel
   bool reorder = true;           // sort the particle arrays into cell order at every rebuild
+  bool adapt_threads = false;    // step() picks its thread count, up to omp_get_max_threads(), from
+                                 // how fast its cycles run (ThreadGovernor); false: all of them
 };
 
 class System {
@@ -81,6 +84,9 @@ class System {
   /// Force that the membrane end discs tied to wall w exert on it along the inward normal (N per m).
   [[nodiscard]] double membrane_wall_load(std::uint32_t w) const;
 
+  /// The thread count chooser of params.adapt_threads.
+  [[nodiscard]] const ThreadGovernor& governor() const { return governor_; }
+
   /// Kinetic energy (J per m), translational plus rotational, of the discs in `group` (all if < 0).
   [[nodiscard]] double kinetic_energy(int group = -1) const;
 
@@ -96,6 +102,8 @@ class System {
   [[nodiscard]] std::size_t boundary_signature() const;
   /// Whether compute_forces/integrate/step thread this system.
   [[nodiscard]] bool threaded() const;
+  /// The threads of this cycle's parallel regions.
+  [[nodiscard]] int team();
   /// The contact pass of thread t of nt (a static block of each pair class).
   void contact_pass(int t, int nt);
   /// Walls, membrane links and pressure, the end loads and the membranes' damping (serial).
@@ -121,6 +129,8 @@ class System {
   aligned_vector<std::uint8_t> held_;     // per disc: 1 if walls or membranes act on it
   std::vector<std::uint32_t> held_list_;  // those discs, by array index
   std::size_t held_sig_ = 0;              // boundary_signature() when they were marked
+  ThreadGovernor governor_;
+  double forces_seconds_ = -1.0;  // s, the last compute_forces() (< 0: it rebuilt, or none since integrate())
   CellList cells_;
   aligned_vector<double> x_build_, y_build_;
   std::vector<double> wall_x_build_, wall_y_build_;

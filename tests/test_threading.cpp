@@ -1,0 +1,77 @@
+// Tests of the thread count chooser (kernels/include/mdem/threading.hpp) with made-up cycle times:
+// it keeps the faster count, finds a change within a few windows, and spends the share of cycles
+// on the slower count that its probe windows make; and of thread_block's shares.
+#include <gtest/gtest.h>
+
+#include <cstddef>
+
+#include "mdem/threading.hpp"
+
+namespace mdem {
+namespace {
+
+// Runs `cycles` cycles in which a cycle takes t1 on 1 thread and t2 on more; returns how many ran
+// on 1 thread.
+std::int64_t run(ThreadGovernor& g, std::int64_t cycles, double t1, double t2) {
+  std::int64_t on_one = 0;
+  for (std::int64_t c = 0; c < cycles; ++c) {
+    on_one += g.threads() == 1 ? 1 : 0;
+    g.measured(g.threads() == 1 ? t1 : t2);
+  }
+  return on_one;
+}
+
+TEST(ThreadGovernor, KeepsTheFasterCountAndFollowsAChange) {
+  ThreadGovernor g(2);
+  EXPECT_EQ(g.threads(), 2);
+  const std::int64_t window = ThreadGovernor::keep_cycles, probe = ThreadGovernor::probe_cycles;
+  const std::int64_t period = ThreadGovernor::probe_every * window + probe;  // cycles between probes
+  // cycle times of 0x1p-13 s (122 us) and multiples: their sums and means are exact
+  const double t = 0x1p-13;
+  // an idle machine: 2 threads twice as fast; 1 thread only in the probe windows
+  const std::int64_t n = 50 * period;
+  std::int64_t on_one = run(g, n, 2 * t, t);
+  EXPECT_EQ(g.threads(), 2);
+  EXPECT_LE(on_one, 51 * probe);
+  EXPECT_EQ(g.seconds_per_cycle(1), 2 * t);
+  EXPECT_EQ(g.seconds_per_cycle(2), t);
+  // another process starts: now 2 threads are 3x slower; within two probe periods it is on 1
+  run(g, 2 * period, t, 3 * t);
+  EXPECT_EQ(g.threads(), 1);
+  // and stays there, trying 2 threads only in the probe windows
+  on_one = run(g, n, t, 3 * t);
+  EXPECT_GE(on_one, n - 51 * probe);
+  EXPECT_EQ(g.threads(), 1);
+  // the machine is idle again: back to 2 within two probe periods
+  run(g, 2 * period, 2 * t, t);
+  EXPECT_EQ(g.threads(), 2);
+}
+
+TEST(ThreadGovernor, OneThreadAtMostIsOneThread) {
+  ThreadGovernor g(1);
+  for (int c = 0; c < 10000; ++c) {
+    ASSERT_EQ(g.threads(), 1);
+    g.measured(1e-4);
+  }
+}
+
+TEST(ThreadBlock, SharesAreContiguousAlignedAndCoverAll) {
+  for (const std::size_t n : {0u, 1u, 7u, 8u, 9u, 1000u, 1001u})
+    for (const int nt : {1, 2, 3, 5})
+      for (const std::size_t align : {1u, 8u}) {
+        std::size_t next = 0;
+        for (int t = 0; t < nt; ++t) {
+          const Block b = thread_block(n, t, nt, align);
+          EXPECT_EQ(b.begin, next) << n << " " << nt << " " << align;
+          EXPECT_LE(b.begin, b.end);
+          if (b.end < n) {
+            EXPECT_EQ(b.end % align, 0u);
+          }
+          next = b.end;
+        }
+        EXPECT_EQ(next, n);
+      }
+}
+
+}  // namespace
+}  // namespace mdem
