@@ -109,6 +109,8 @@ System scene_system(const Scene& sc) {
   s.params.skin = sc.neighbour.skin;
   s.params.reorder = sc.neighbour.reorder;
   s.params.kernel = sc.run.kernel == "reference" ? Kernel::reference : Kernel::fast;
+  // run.threads = 0: up to all cores, as many as run the cycles fastest (fewer on a busy machine)
+  s.params.adapt_threads = sc.run.threads == 0;
   return s;
 }
 

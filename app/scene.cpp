@@ -137,7 +137,7 @@ const std::array kFields = {
                "specimen; = band_width: square cells; = bands x band_width: one square)"),
     MDEM_FIELD(analysis, search_window, "d50", "width of the trial strips of the band search"),
 
-    MDEM_FIELD(run, threads, "-", "OpenMP threads (0: all cores)"),
+    MDEM_FIELD(run, threads, "-", "OpenMP threads (0: up to all cores, fewer while that runs the cycles faster)"),
     MDEM_FIELD(run, kernel, "", "\"fast\" | \"reference\""),
     MDEM_FIELD(run, cache, "",
                "folder of cached reference assemblies (\"\": <out>/../.mdem-cache)"),

@@ -137,7 +137,7 @@ struct Scene {
   } analysis;
 
   struct Run {
-    std::int64_t threads = 0;          // -, OpenMP threads (0: all cores)
+    std::int64_t threads = 0;          // -, OpenMP threads (0: up to all cores, fewer while that is faster)
     std::string kernel = "fast";       // "fast" | "reference"
     std::string cache = "";            // folder of cached reference assemblies ("" : <out>/../.mdem-cache)
     friend bool operator==(const Run&, const Run&) = default;
