@@ -50,6 +50,7 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr int warmup_cycles = 10;            // the first does the initial build
+constexpr int adapt_warmup_cycles = 300;     // threads:0
 constexpr long default_timed_cycles = 1000;  // per repetition
 
 /// The compression of the default scene, set up on its reference assembly, before its first cycle.
@@ -133,7 +134,8 @@ void BM_biaxial_cycle(benchmark::State& state) {
   const bool adapt = use_threads(state, static_cast<int>(state.range(0)));
   System sys = ref->start;
   sys.params.adapt_threads = adapt;
-  for (int k = 0; k < warmup_cycles; ++k) sys.step();
+  // adapted: long enough for the governor's first windows (its start-up probe)
+  for (int k = 0; k < (adapt ? adapt_warmup_cycles : warmup_cycles); ++k) sys.step();
   const std::uint64_t rebuilds0 = sys.rebuilds;
   for (auto _ : state) {
     sys.step();

@@ -98,7 +98,8 @@ inline void time_cycles(benchmark::State& state, const Packing& pk, double alpha
   const Frame frame = held ? edge_frame(pk, sys.params.skin) : Frame{};
   if (held) frame.restore(sys.particles);
   sys.invalidate();
-  for (int k = 0; k < warmup_cycles; ++k) {
+  // adapted: long enough for the governor's first windows (its start-up probe)
+  for (int k = 0; k < (adapt ? 30 * warmup_cycles : warmup_cycles); ++k) {
     sys.step();
     frame.restore(sys.particles);
   }
