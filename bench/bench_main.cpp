@@ -3,9 +3,45 @@
 #include <omp.h>
 
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <string>
 
+#include "mdem/contacts.hpp"
 #include "packing.hpp"
+
+namespace mdem::bench {
+namespace {
+// "GenuineIntel family 6 model 167 (Intel(R) Xeon(R) Processor), 2 CPUs, AVX-512": the host, as
+// docs/performance.md names it (lscpu's family and model, the widest SIMD).
+std::string cpu_description() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line, vendor = "?", family = "?", model = "?", name = "?", flags;
+  int cpus = 0;
+  auto value = [](const std::string& l) {
+    const auto c = l.find(':');
+    const auto v = c == std::string::npos ? std::string::npos : l.find_first_not_of(" \t", c + 1);
+    return v == std::string::npos ? std::string() : l.substr(v);
+  };
+  while (std::getline(in, line)) {
+    if (line.rfind("processor", 0) == 0) ++cpus;
+    if (cpus > 1) continue;
+    if (line.rfind("vendor_id", 0) == 0) vendor = value(line);
+    else if (line.rfind("cpu family", 0) == 0) family = value(line);
+    else if (line.rfind("model name", 0) == 0) name = value(line);
+    else if (line.rfind("model", 0) == 0) model = value(line);
+    else if (line.rfind("flags", 0) == 0) (flags = value(line)).push_back(' ');
+  }
+  flags.insert(flags.begin(), ' ');
+  const char* simd = flags.find(" avx512f ") != std::string::npos ? "AVX-512"
+                     : flags.find(" avx2 ") != std::string::npos  ? "AVX2"
+                                                                   : "SSE";
+  std::ostringstream out;
+  out << vendor << " family " << family << " model " << model << " (" << name << "), " << cpus << " CPUs, " << simd;
+  return out.str();
+}
+}  // namespace
+}  // namespace mdem::bench
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
@@ -34,6 +70,8 @@ int main(int argc, char** argv) {
     benchmark::AddCustomContext("mdem_table1", law);
   }
   benchmark::AddCustomContext("mdem_omp_max_threads", std::to_string(omp_get_max_threads()));
+  benchmark::AddCustomContext("mdem_cpu", mdem::bench::cpu_description());
+  benchmark::AddCustomContext("mdem_simd_target", mdem::simd_target());
   benchmark::AddCustomContext("mdem_compiler", MDEM_COMPILER);
   benchmark::AddCustomContext("mdem_cxx_flags", MDEM_CXX_FLAGS);
   benchmark::RunSpecifiedBenchmarks();

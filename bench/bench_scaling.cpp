@@ -17,8 +17,8 @@
 // disc-cycle, shown in ns), discs/s (disc-cycles per second), threads, touching contacts and
 // held discs at the end, rebuilds per cycle. Memory: ~530 MB peak for the 1M-disc case.
 //   mdem_bench --benchmark_filter=BM_system_step_scaled --benchmark_repetitions=3
-//       --benchmark_out=bench/results/scaling-DATE.json --benchmark_out_format=json
-//   bench/plot_scaling.py bench/results/scaling-DATE.json     (log-log PNG, fitted slope)
+//       --benchmark_out=build/bench-results/scaling-DATE.json --benchmark_out_format=json
+//   bench/plot_scaling.py build/bench-results/scaling-DATE.json     (log-log PNG, fitted slope)
 #include <cstdlib>
 #include <map>
 #include <string>

@@ -10,12 +10,13 @@ cycle by cycle) with N spinning processes (`yes > /dev/null`, not pinned) beside
 
   bench/busy_machine.py [--bench build/bench/mdem_bench] [--busy 1] [--rounds 3] [--reps 3]
                         [--filter '^BM_biaxial_cycle/threads:(1|2|0)/'] [--env NAME=VALUE ...]
-                        [--out bench/results/busy-DATE.json]
+                        [--out build/bench-results/busy-DATE.json]
 
 --env adds a variant run with that environment (e.g. OMP_WAIT_POLICY=passive, GOMP_SPINCOUNT=10000:
 libgomp reads them when the program starts). Prints per variant, load and thread setting the median
 time per cycle with its min-max, and the ratio of 2 threads (and adapted) to 1 thread. Hold the
-machine for it (nothing else running); standard library only.
+machine for it (nothing else running); bench/record.py turns --out into a table of
+bench/results/history.md. Standard library only.
 """
 import argparse
 import json

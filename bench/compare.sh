@@ -1,5 +1,5 @@
 #!/bin/bash
-# Compare two Google Benchmark JSON files (bench/results/*.json) with Google Benchmark's own
+# Compare two Google Benchmark JSON files (e.g. build/bench-results/*.json) with Google Benchmark's own
 # compare.py (Debian libbenchmark-tools: /usr/share/benchmark/compare.py).
 #
 #   bench/compare.sh OLD.json NEW.json             # the medians only, for the common names
@@ -11,9 +11,9 @@
 # benchmark, (new - old)/old of the time and CPU time and both values; -0.30 = 30 % faster. With
 # the repetitions themselves in both files (written without --benchmark_report_aggregates_only;
 # --benchmark_display_aggregates_only=true keeps them in the file but off the screen) it also
-# prints a Mann-Whitney U test per benchmark; the files in bench/results hold the aggregates
-# only, so there it compares aggregate against aggregate. Compare files from the same machine
-# and build type; the machine is noisy (results/README.md, "Noise").
+# prints a Mann-Whitney U test per benchmark; files written with the aggregates only are compared
+# aggregate against aggregate. Compare files from the same machine and build type; the machine is
+# noisy (results/README.md, "Machines").
 # compare.py needs numpy and scipy: Debian's /usr/bin/python3 has them (python3-scipy), the
 # pyenv python3 on the PATH does not. $PYTHON and $GBENCH_COMPARE override the choices.
 set -euo pipefail

@@ -18,7 +18,7 @@ Model b2 (rolling, stiff rolling spring: the closest to mdem's law) goes with md
 a and c (no rolling) with alpha:0; b (rolling, k_roll 700 N/m) with alpha:5.
 
   bench/lammps_ab.py [--reps 4] [--models b2 [a]] [--quiet 0.15]
-                     [--out bench/results/lammps-ab-DATE.json]
+                     [--out build/bench-results/lammps-ab-DATE.json]   (then bench/record.py it)
   bench/lammps_ab.py --nsteps 300 --reps 1 --out /tmp/ab.json        # smoke test, ~10 s
 
 Prints, per model, the per-cycle time of each code (median, min, max over the repetitions), the
@@ -266,7 +266,8 @@ def main():
     ap.add_argument("--mpirun", default="mpirun")
     ap.add_argument("--packing", default=os.environ.get("MDEM_PACKING") or DEFAULT_PACKING)
     ap.add_argument("--out", default=None,
-                    help="JSON of all raw numbers (default bench/results/lammps-ab-DATE.json)")
+                    help="JSON of all raw numbers (default build/bench-results/lammps-ab-DATE.json; "
+                         "bench/record.py turns it into a table of bench/results/history.md)")
     ap.add_argument("--quiet", type=float, default=0.0,
                     help="before each run, wait (up to 300 s) until other work uses less than "
                          "this many cores, e.g. 0.15 (default 0: do not wait)")
@@ -275,7 +276,7 @@ def main():
     args = ap.parse_args()
     args.threads = args.threads or args.np
     date = datetime.date.today().isoformat()
-    args.out = args.out or os.path.join(HERE, "results", f"lammps-ab-{date}.json")
+    args.out = args.out or os.path.join(ROOT, "build", "bench-results", f"lammps-ab-{date}.json")
     for path, what in ((args.packing, "packing"), (args.mdem, "mdem_bench"),
                        (LAMMPS_INPUT, "LAMMPS input")):
         if not os.path.exists(path):

@@ -2,7 +2,7 @@
 """Log-log plot of the cost of one cycle against the number of discs, from a Google Benchmark
 JSON file of BM_system_step_scaled (bench/bench_scaling.cpp).
 
-  bench/plot_scaling.py bench/results/scaling-DATE.json [--out scaling-DATE.png] [--family NAME]
+  bench/plot_scaling.py build/bench-results/scaling-DATE.json [--out scaling-DATE.png] [--family NAME]
 
 One series per thread count: the median time per cycle (the median aggregate if the file was
 written with repetitions, else the median of the runs), min-max bars when the file has the min

@@ -2,7 +2,7 @@
 """Markdown table of a Google Benchmark JSON file written with repetitions, the aggregates
 median/min/max (bench_common.hpp adds min and max): median time, spread, the main counters.
 
-  bench/summarise.py bench/results/first-DATE.json [more.json ...]
+  bench/summarise.py build/bench-results/first-DATE.json [more.json ...]
 """
 import json
 import sys

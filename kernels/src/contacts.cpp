@@ -161,6 +161,12 @@ HWY_EXPORT(FastPass);
 HWY_EXPORT(ReferencePass);
 HWY_EXPORT(GatherSlices);
 
+const char* simd_target() {
+  // the dispatch's choice: the best (lowest) bit of the targets both compiled and supported
+  const std::int64_t targets = hwy::SupportedTargets() & HWY_TARGETS;
+  return hwy::TargetName(targets & -targets);
+}
+
 PairClass classify_pair(const Particles& p, std::uint32_t i, std::uint32_t j) {
   const auto gi = p.group[i], gj = p.group[j];
   const auto inner = static_cast<std::uint8_t>(Group::inner);

@@ -94,6 +94,10 @@ struct ContactList {
   void gather_in_key_order(const Particles& p);
 };
 
+/// The SIMD target the contact passes (and the gather, the leapfrog) run on, as Highway names it
+/// ("AVX3_DL", "AVX3", "AVX2", ...): the best one this CPU supports among those compiled.
+const char* simd_target();
+
 /// Contact-wise pass over contacts [begin, end): computes every contact with the law of `p`
 /// (variant v), updates its history and stores its results. Both kernels run the one law of
 /// contact_law.hpp: the reference kernel one contact at a time on one thread, the fast kernel a
