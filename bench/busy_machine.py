@@ -22,6 +22,7 @@ import argparse
 import json
 import os
 import re
+import signal
 import statistics
 import subprocess
 import sys
@@ -54,6 +55,8 @@ def main():
     ap.add_argument("--env", action="append", default=[], help="NAME=VALUE: a variant with this environment")
     ap.add_argument("--out", help="JSON file for every repetition")
     a = ap.parse_args()
+    # a SIGTERM too ends the spinners (the finally below)
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
 
     variants = [("default", {})] + [(e, dict([e.split("=", 1)])) for e in a.env]
     results = []  # (variant, busy, threads, seconds)

@@ -294,12 +294,12 @@ void ContactList::gather_in_key_order(const Particles& p) {
       width = std::max(width, gather_start[k + 1] - gather_start[k]);
     slice_start[sl + 1] = slice_start[sl] + gather_lanes * width;
   }
-  slice_entry.assign(slice_start[ns], no_entry);
-  for (std::size_t k = 0; k < np; ++k) {
-    const std::size_t sl = k / gather_lanes, lane = k % gather_lanes;
-    for (std::uint32_t u = 0; u < gather_start[k + 1] - gather_start[k]; ++u)
-      slice_entry[slice_start[sl] + gather_lanes * u + lane] = gather_entry[gather_start[k] + u];
-  }
+  slice_entry.resize(slice_start[ns]);
+  std::uint32_t* out = slice_entry.data();  // slot by slot, written in order
+  for (std::size_t sl = 0; sl < ns; ++sl)
+    for (std::uint32_t u = 0; u < slice_width(sl); ++u)
+      for (std::size_t k = gather_lanes * sl; k < gather_lanes * (sl + 1); ++k)
+        *out++ = k < np && u < gather_start[k + 1] - gather_start[k] ? gather_entry[gather_start[k] + u] : no_entry;
 }
 
 std::vector<std::uint32_t> ContactList::contacts_in_key_order() const {
