@@ -1,9 +1,15 @@
 // Tests of the thread count chooser (kernels/include/mdem/threading.hpp) with made-up cycle times:
 // it keeps the faster count, finds a change within a few windows, and spends the share of cycles
-// on the slower count that its probe windows make; and of thread_block's shares.
+// on the slower count that its probe windows make; of thread_block's shares; and of BlockQueue:
+// every block taken exactly once, a late thread's blocks taken by the others.
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
+#include <chrono>
 #include <cstddef>
+#include <thread>
+#include <vector>
 
 #include "mdem/threading.hpp"
 
@@ -71,6 +77,34 @@ TEST(ThreadBlock, SharesAreContiguousAlignedAndCoverAll) {
         }
         EXPECT_EQ(next, n);
       }
+}
+
+TEST(BlockQueue, EveryBlockOnceAndALateThreadsBlocksGoToTheOthers) {
+  for (const int nt : {1, 2, 3}) {
+    const std::size_t n = 200;
+    std::vector<int> taken(n, 0), by(n, -1);
+    BlockQueue q(n, nt);
+#pragma omp parallel num_threads(nt)
+    {
+      const int t = omp_get_thread_num();
+      if (t == 0 && nt > 1) std::this_thread::sleep_for(std::chrono::milliseconds(50));  // late
+      std::size_t b = 0;
+      while (q.next(t, b)) {
+#pragma omp atomic
+        ++taken[b];
+        by[b] = t;
+        std::this_thread::sleep_for(std::chrono::microseconds(100));
+      }
+    }
+    for (std::size_t b = 0; b < n; ++b) EXPECT_EQ(taken[b], 1) << nt << " threads, block " << b;
+    if (nt > 1) {
+      // the late thread 0 found most of its share taken (from its back) by the others
+      std::size_t own_by_others = 0;
+      const Block own = thread_block(n, 0, nt);
+      for (std::size_t b = own.begin; b < own.end; ++b) own_by_others += by[b] != 0 ? 1 : 0;
+      EXPECT_GT(own_by_others, (own.end - own.begin) / 4) << nt << " threads";
+    }
+  }
 }
 
 }  // namespace

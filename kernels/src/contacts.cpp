@@ -83,7 +83,8 @@ void contact_pass(D d, const ContactParams& p, const Particles& s, ContactList& 
 /// contacts in the order of its CSR entries: the bits of the scalar loop
 ///   fx = 0; for each entry: fx += (is_j ? 1 : -1) * cl.fx[c]; tq += cl.torque[entry].
 template <class D>
-void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std::size_t s1) {
+void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std::size_t s1,
+                   const std::uint8_t* hold) {
   constexpr std::size_t L = ContactList::gather_lanes;
   const std::size_t lanes = hn::Lanes(d), np = p.size();
   const hn::Rebind<std::uint32_t, D> du32;
@@ -112,12 +113,18 @@ void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std
         fy = hn::IfThenElse(valid, hn::Add(fy, hn::Mul(sign, hn::GatherIndex(d, cfy, c))), fy);
         tq = hn::IfThenElse(valid, hn::Add(tq, hn::GatherIndex(d, ctq, entry)), tq);
       }
-      if (k0 + lanes <= np) {
+      if (k0 + lanes <= np && !hold) {
         hn::StoreU(fx, d, p.fx.data() + k0);
         hn::StoreU(fy, d, p.fy.data() + k0);
         hn::StoreU(tq, d, p.torque.data() + k0);
       } else {
-        const Mask<D> in = hn::FirstN(d, np - k0);
+        Mask<D> in = hn::FirstN(d, np - k0);
+        if (hold) {  // not the discs held (another thread gathers them)
+          const hn::Rebind<std::uint8_t, D> du8;
+          const hn::Rebind<std::uint32_t, D> du32;
+          const auto held = hn::PromoteTo(du64, hn::PromoteTo(du32, hn::LoadU(du8, hold + k0)));
+          in = hn::And(in, hn::RebindMask(d, hn::Eq(held, hn::Zero(du64))));
+        }
         hn::BlendedStore(fx, in, d, p.fx.data() + k0);
         hn::BlendedStore(fy, in, d, p.fy.data() + k0);
         hn::BlendedStore(tq, in, d, p.torque.data() + k0);
@@ -128,10 +135,10 @@ void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std
 
 }  // namespace
 
-void GatherSlices(Particles& p, const ContactList& cl, std::size_t s0, std::size_t s1) {
+void GatherSlices(Particles& p, const ContactList& cl, std::size_t s0, std::size_t s1, const std::uint8_t* hold) {
   const hn::ScalableTag<double> d;
-  if constexpr (hn::MaxLanes(d) <= ContactList::gather_lanes) gather_slices(d, p, cl, s0, s1);
-  else gather_slices(hn::CappedTag<double, ContactList::gather_lanes>(), p, cl, s0, s1);
+  if constexpr (hn::MaxLanes(d) <= ContactList::gather_lanes) gather_slices(d, p, cl, s0, s1, hold);
+  else gather_slices(hn::CappedTag<double, ContactList::gather_lanes>(), p, cl, s0, s1, hold);
 }
 
 void FastPass(const ContactParams& p, LawVariant v, const Particles& s, ContactList& cl,
@@ -339,8 +346,24 @@ void pair_forces(const ContactParams& p, LawVariant v, const Particles& parts, C
 }
 
 void gather_forces_block(Particles& parts, const ContactList& cl, std::size_t slice_begin,
-                         std::size_t slice_end) {
-  if (slice_begin < slice_end) HWY_DYNAMIC_DISPATCH(GatherSlices)(parts, cl, slice_begin, slice_end);
+                         std::size_t slice_end, const std::uint8_t* hold) {
+  if (slice_begin < slice_end) HWY_DYNAMIC_DISPATCH(GatherSlices)(parts, cl, slice_begin, slice_end, hold);
+}
+
+void gather_forces_discs(Particles& parts, const ContactList& cl, std::span<const std::uint32_t> discs) {
+  const double sign[2] = {-1.0, 1.0};  // by the side, as in the sliced gather: the same bits
+  for (const std::uint32_t k : discs) {
+    double fx = 0.0, fy = 0.0, tq = 0.0;
+    for (std::uint32_t e = cl.gather_start[k]; e < cl.gather_start[k + 1]; ++e) {
+      const std::uint32_t entry = cl.gather_entry[e], c = entry >> 1;
+      fx += sign[entry & 1u] * cl.fx[c];
+      fy += sign[entry & 1u] * cl.fy[c];
+      tq += cl.torque[entry];
+    }
+    parts.fx[k] = fx;
+    parts.fy[k] = fy;
+    parts.torque[k] = tq;
+  }
 }
 
 void gather_forces(Particles& parts, const ContactList& cl) {

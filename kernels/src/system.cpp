@@ -239,23 +239,29 @@ void System::step() {
   const std::size_t n = particles.size(), ns = contacts.slices();
   const double dt = params.dt, damping = params.local_damping;
   const LeapfrogScope scope{held_.data(), x_build_.data(), y_build_.data()};
-  double d2 = 0.0;
-#pragma omp parallel if (threaded()) num_threads(team()) reduction(max : d2)
+  const int threads = threaded() ? team() : 1;
+  BlockQueue blocks((ns + slices_per_block - 1) / slices_per_block, threads);
+  double d2 = 0.0, d2_held = 0.0;
+#pragma omp parallel if (threads > 1) num_threads(threads) reduction(max : d2)
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     contact_pass(t, nt);
 #pragma omp barrier
-    // each disc: its forces, then (unless walls or membranes act on it) its step, block by block
-    const Block b = thread_block(ns, t, nt);
-    for (std::size_t s0 = b.begin; s0 < b.end; s0 += slices_per_block) {
-      const std::size_t s1 = std::min(b.end, s0 + slices_per_block);
-      gather_forces_block(particles, contacts, s0, s1);
+    // thread 0 first: the discs walls and membranes act on (their forces, the boundary forces,
+    // their step, the walls' step), while the others start on the rest
+    if (t == 0) d2_held = move_held_discs(true);
+    // each other disc: its forces, then its step, block by block (a thread's own blocks first)
+    std::size_t block = 0;
+    while (blocks.next(t, block)) {
+      const std::size_t s0 = block * slices_per_block, s1 = std::min(ns, s0 + slices_per_block);
+      gather_forces_block(particles, contacts, s0, s1, held_.data());
       const std::size_t k0 = ContactList::gather_lanes * s0, k1 = std::min(n, ContactList::gather_lanes * s1);
       d2 = std::max(d2, leapfrog_block(particles, dt, damping, k0, k1, scope));
     }
   }
-  boundary_forces();
-  finish_integrate(d2);
+  moved2_ = std::max(d2, d2_held);
+  moved_known_ = true;
+  ++cycle;
   // the governor times the cycles alike: not those that rebuilt the contact list
   if (params.adapt_threads && !rebuilt)
     governor_.measured(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -297,18 +303,27 @@ void System::integrate() {
   ++cycle;
 }
 
-void System::finish_integrate(double d2) {
+double System::move_held_discs(bool gather) {
+  if (gather) {
+    gather_forces_discs(particles, contacts, held_list_);
+    boundary_forces();
+  }
   leapfrog_discs(particles, params.dt, params.local_damping, held_list_);
   for (WallSpec& ws : walls) {
     ws.wall.px += params.dt * ws.wall.vx;
     ws.wall.py += params.dt * ws.wall.vy;
   }
   apply_end_constraints();
+  double d2 = 0.0;
   for (const std::uint32_t k : held_list_) {
     const double dx = particles.x[k] - x_build_[k], dy = particles.y[k] - y_build_[k];
     d2 = std::max(d2, dx * dx + dy * dy);
   }
-  moved2_ = d2;
+  return d2;
+}
+
+void System::finish_integrate(double d2) {
+  moved2_ = std::max(d2, move_held_discs(false));
   moved_known_ = true;
   ++cycle;
 }

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "mdem/aligned.hpp"
@@ -112,8 +113,12 @@ void pair_forces_block(const ContactParams& p, LawVariant v, const Particles& pa
 /// Particle-wise gather: fx, fy, torque of every disc set to the sum over its contacts.
 void gather_forces(Particles& parts, const ContactList& cl);
 /// The same for the discs of slices [slice_begin, slice_end) (gather_lanes discs each, the last
-/// one possibly short), on the calling thread only.
+/// one possibly short), on the calling thread only; not those with hold[k] != 0 (hold: nullptr
+/// for none).
 void gather_forces_block(Particles& parts, const ContactList& cl, std::size_t slice_begin,
-                         std::size_t slice_end);
+                         std::size_t slice_end, const std::uint8_t* hold = nullptr);
+/// The same for the discs listed (array indices), one at a time on the calling thread: the bits of
+/// the sliced gather.
+void gather_forces_discs(Particles& parts, const ContactList& cl, std::span<const std::uint32_t> discs);
 
 }  // namespace mdem

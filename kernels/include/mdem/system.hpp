@@ -7,10 +7,11 @@
 // step() runs a cycle in one parallel region: the contact pass, a barrier, then one pass over the
 // discs that gathers each disc's forces and moves it, and measures how far it is from where it was
 // at the last rebuild (the neighbour check of the next cycle). The discs that walls and membranes
-// act on (a few hundred: membrane discs, discs near a wall) are held back in that pass; once it is
-// done one thread adds the boundary forces and moves them. compute_forces() then integrate() do
-// the same arithmetic in two regions (for the measures a run takes between the two); both give
-// the same bits on any number of threads.
+// act on (a few hundred: membrane discs, discs near a wall) are held back in that pass: one thread
+// gathers them, adds the boundary forces and moves them while the others start on the rest, and
+// then helps (BlockQueue). compute_forces() then integrate() do the same arithmetic in two regions
+// (for the measures a run takes between the two); both give the same bits on any number of
+// threads.
 #pragma once
 
 #include <cstdint>
@@ -108,8 +109,12 @@ class System {
   void contact_pass(int t, int nt);
   /// Walls, membrane links and pressure, the end loads and the membranes' damping (serial).
   void boundary_forces();
+  /// The held discs' cycle after the contact pass (with `gather`: their forces and the boundary
+  /// forces first, else only the step): their step, the walls', the membrane ends'. Returns the
+  /// held discs' largest squared displacement from the last rebuild (m^2).
+  double move_held_discs(bool gather);
   /// The rest of integrate() after the discs not held moved, d2 their largest squared
-  /// displacement: the held discs, the walls, the membrane ends; the neighbour check's value.
+  /// displacement: move_held_discs(false), the neighbour check's value, the cycle count.
   void finish_integrate(double d2);
   void apply_end_constraints();
   /// f(array index, wall index) for every membrane end disc tied to a wall.

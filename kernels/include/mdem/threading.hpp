@@ -5,9 +5,10 @@
 #pragma once
 
 #include <algorithm>
-#include <chrono>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 
 namespace mdem {
 
@@ -28,6 +29,48 @@ inline Block thread_block(std::size_t n, int t, int nt, std::size_t align = 1) {
   const std::size_t b = units * tt / ntt, e = units * (tt + 1) / ntt;
   return {std::min(n, b * align), std::min(n, e * align)};
 }
+
+/// Blocks [0, n) of a loop whose blocks are independent, shared out among nt threads: each takes
+/// the blocks of its own contiguous share (thread_block) from the front, then helps the others
+/// from the back of theirs. So a thread that starts late (it had other work, or the machine
+/// descheduled it) leaves its blocks to the others, and each thread otherwise keeps to its own
+/// share (the data it touched in the pass before). One atomic operation per block.
+class BlockQueue {
+ public:
+  BlockQueue(std::size_t n, int nt) : nt_(std::max(nt, 1)), share_(new Share[static_cast<std::size_t>(nt_)]) {
+    for (int t = 0; t < nt_; ++t) {
+      const Block b = thread_block(n, t, nt_);
+      share_[static_cast<std::size_t>(t)].range.store((static_cast<std::uint64_t>(b.begin) << 32) | b.end);
+    }
+  }
+  /// The next block for thread t into `block`; false once every block is taken.
+  bool next(int t, std::size_t& block) {
+    if (take(t, true, block)) return true;
+    for (int u = 1; u < nt_; ++u)
+      if (take((t + u) % nt_, false, block)) return true;
+    return false;
+  }
+
+ private:
+  struct alignas(64) Share {
+    std::atomic<std::uint64_t> range{0};  // (first << 32) | end of the blocks not yet taken
+  };
+  bool take(int t, bool front, std::size_t& block) {
+    std::atomic<std::uint64_t>& r = share_[static_cast<std::size_t>(t)].range;
+    std::uint64_t v = r.load(std::memory_order_relaxed);
+    while (true) {
+      const std::uint64_t lo = v >> 32, hi = v & 0xffffffffu;
+      if (lo >= hi) return false;
+      const std::uint64_t next = front ? ((lo + 1) << 32) | hi : (lo << 32) | (hi - 1);
+      if (r.compare_exchange_weak(v, next, std::memory_order_relaxed)) {
+        block = front ? lo : hi - 1;
+        return true;
+      }
+    }
+  }
+  int nt_;
+  std::unique_ptr<Share[]> share_;
+};
 
 /// Picks the number of threads for a system's cycles from how long they take, so that a run on a
 /// machine that other work keeps busy does not pay for threads that wait for each other (with one
