@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -222,6 +223,39 @@ void step_checked(System& sys, const std::string& phase, const Where& where) {
   }
 }
 
+/// find_escaped(sys), whose winding test of every inner disc against the membranes' outline (16k
+/// discs by 464 vertices) took ~13 ms a row, skipped when it cannot find a disc: both chains finite
+/// and running from the bottom platen (first disc at or below it) to the top one (last disc at or
+/// above it; the tied end discs sit on the platens), and every inner disc strictly between the
+/// platens and strictly between the left chain's innermost centre and the right chain's. A
+/// horizontal ray from such a disc then crosses the right chain once upwards and neither the left
+/// chain nor the platen edges of the outline: its winding number is 1, find_escaped's answer -1.
+std::int64_t escaped_disc(const System& sys) {
+  if (sys.walls.size() >= 2 && sys.membranes.size() >= 2) {
+    const Particles& p = sys.particles;
+    const double y0 = sys.walls[wall_bottom].wall.py, y1 = sys.walls[wall_top].wall.py;
+    const auto spans = [&](const MembraneChain& m) {
+      return !m.ids.empty() && p.y[p.index_of[m.ids.front()]] <= y0 && p.y[p.index_of[m.ids.back()]] >= y1;
+    };
+    bool inside = spans(sys.membranes[0]) && spans(sys.membranes[1]);  // NaN compares false: not inside
+    double left = -std::numeric_limits<double>::infinity(), right = std::numeric_limits<double>::infinity();
+    for (const std::uint32_t id : sys.membranes[0].ids) {
+      const std::uint32_t k = p.index_of[id];
+      inside = inside && std::isfinite(p.x[k]) && std::isfinite(p.y[k]);
+      left = std::max(left, p.x[k]);
+    }
+    for (const std::uint32_t id : sys.membranes[1].ids) {
+      const std::uint32_t k = p.index_of[id];
+      inside = inside && std::isfinite(p.x[k]) && std::isfinite(p.y[k]);
+      right = std::min(right, p.x[k]);
+    }
+    for (std::size_t k = 0; k < p.size() && inside; ++k)
+      inside = !p.is_inner(k) || (p.x[k] > left && p.x[k] < right && p.y[k] > y0 && p.y[k] < y1);
+    if (inside) return -1;
+  }
+  return find_escaped(sys);
+}
+
 /// Runs until the equilibrium criterion holds `stable_checks` times in a row, or max_cycles.
 /// The platens (and, without membranes, the side walls) are under stress control. Returns whether
 /// it converged.
@@ -274,7 +308,7 @@ bool settle(System& sys, const Scene& sc, bool membranes,
       if (!std::isfinite(m.sigma.sum()))
         throw std::runtime_error(fmt("%s: a stress is not finite at cycle %llu", phase.c_str(),
                                      static_cast<unsigned long long>(sys.cycle)));
-      if (const std::int64_t esc = find_escaped(sys); esc >= 0) {
+      if (const std::int64_t esc = escaped_disc(sys); esc >= 0) {
         const std::uint32_t k = sys.particles.index_of[static_cast<std::size_t>(esc)];
         throw std::runtime_error(fmt("%s: disc %lld escaped the specimen at cycle %llu (at x = %.5f m, y = %.5f m)",
                                      phase.c_str(), static_cast<long long>(esc),
@@ -824,7 +858,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
       if (!std::isfinite(m.sigma.sum()) || !std::isfinite(m.kinetic_energy))
         throw NonFiniteError(fmt("a stress or the kinetic energy is not finite at cycle %llu (eps11 = %.4f)",
                                  static_cast<unsigned long long>(sys.cycle), eps11) + checkpoints.kept());
-      const std::int64_t esc = find_escaped(sys);
+      const std::int64_t esc = escaped_disc(sys);
       if (esc >= 0) {
         // keep the evidence: the state and a snapshot of the moment it was found
         save_state(out.path("failed.state"), sys, {});
