@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
   auto* preset_opt = run->add_option("--preset", preset,
                                      "paper (default) | fast: 1e5 compression cycles, errors within the "
                                      "seed-to-seed noise (docs/accuracy.md); --set still applies after it");
-  run->add_option("--threads,-t", threads, "OpenMP threads (default: run.threads, 0 = all cores)");
+  run->add_option("--threads,-t", threads, "OpenMP threads (default: run.threads; 0 = up to all cores, fewer while that is faster)");
   auto* force_opt = run->add_flag("--force,-f", opt.force, "Replace an existing run folder");
   run->add_option("--resume,-r", resume,
                   "Continue the interrupted run in DIR from its checkpoint, with the scene in DIR/scene.toml")
@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
   prepare->add_option("scene", prepare_file, "Scene file (TOML); none: the built-in default scene");
   prepare->add_option("--out,-o", prepare_out, "Folder to write")->capture_default_str();
   prepare->add_option("--set,-s", prepare_sets, "Override a scene value, KEY=VALUE (TOML value), repeatable");
-  prepare->add_option("--threads,-t", prepare_threads, "OpenMP threads (default: run.threads, 0 = all cores)");
+  prepare->add_option("--threads,-t", prepare_threads, "OpenMP threads (default: run.threads; 0 = up to all cores, fewer while that is faster)");
   prepare->add_flag("--force,-f", prepare_force, "Replace an existing folder");
   prepare->add_flag("--quiet,-q", quiet, "No progress line");
 

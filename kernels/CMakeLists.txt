@@ -7,6 +7,7 @@ add_library(mdem_kernels
   src/integrate.cpp
   src/stress.cpp
   src/system.cpp
+  src/threading.cpp
   src/health.cpp
 )
 target_include_directories(mdem_kernels PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -146,12 +146,23 @@ CompressionResult run_compression(System& sys, const Scene& sc, CompressionState
   const auto t_comp = Clock::now();
   auto next_stage = static_cast<std::size_t>(s.next_stage);
   res.cycles = c_start;
+  const auto where = [&](std::int64_t c) {
+    return format(" (compression cycle %lld)", static_cast<long long>(c)) + obs.failure_note();
+  };
   for (std::int64_t c = c_start;; ++c) {
-    compute_forces_checked(sys, "compress", format(" (compression cycle %lld)", static_cast<long long>(c)) +
-                                                obs.failure_note());
+    const bool extra = sc.output.every > 0 && c > 0 && c % sc.output.every == 0;
+    // a cycle that nothing reads the forces of before its integration (constant rate, not a row,
+    // a snapshot or the last cycle) runs as one System::step: one pass over the discs, the same bits
+    if (!extra && loading.nothing_due(c, platens ? (h0 - specimen_height(sys)) / h0 : 0.0, next_stage)) {
+      step_checked(sys, "compress", [&] { return where(c); });
+      res.cycles = c;
+      s.cycle = c + 1;
+      obs.after_cycle(sys, s);
+      continue;
+    }
+    compute_forces_checked(sys, "compress", where(c));
     const double eps11 = platens ? (h0 - specimen_height(sys)) / h0 : 0.0;
     CycleEvents e = loading.after_forces(sys, c, eps11, next_stage);
-    const bool extra = sc.output.every > 0 && c > 0 && c % sc.output.every == 0;
     if (e.record || extra) {
       check_finite(sys, "compress", format(" (compression cycle %lld, eps11 = %.4f)", static_cast<long long>(c), eps11) +
                                         obs.failure_note());

@@ -19,9 +19,14 @@ void compute_forces_checked(System& sys, const std::string& phase, const std::st
   try {
     sys.compute_forces();
   } catch (const std::runtime_error& e) {
-    check_finite(sys, phase, where);
-    throw std::runtime_error(phase + ": " + e.what() + " at cycle " + std::to_string(sys.cycle) + where);
+    throw_cycle_failure(sys, phase, e, where);
   }
+}
+
+void throw_cycle_failure(const System& sys, const std::string& phase, const std::runtime_error& e,
+                         const std::string& where) {
+  check_finite(sys, phase, where);
+  throw std::runtime_error(phase + ": " + e.what() + " at cycle " + std::to_string(sys.cycle) + where);
 }
 
 }  // namespace mdem

@@ -31,6 +31,14 @@ void Loading::set_platen_speed(System& sys, double v_closing) const {
   sys.walls[wall_top].wall.vy = -0.5 * v_closing;
 }
 
+bool Loading::nothing_due(std::int64_t c, double eps11, std::size_t next_stage) const {
+  if (steps_) return false;
+  const auto& stages = sc_.output.stages;
+  const bool stage = platens_ ? next_stage < stages.size() && stage_reached(eps11, stages[next_stage], v_, h0_, sc_.time.dt)
+                              : (c == 0 || c == sc_.loading.cycles);
+  return c < sc_.loading.cycles && c % sc_.output.record_every != 0 && !stage;
+}
+
 CycleEvents Loading::after_forces(System& sys, std::int64_t c, double eps11, std::size_t next_stage) {
   const auto& stages = sc_.output.stages;
   const std::int64_t cycles = sc_.loading.cycles;

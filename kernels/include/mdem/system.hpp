@@ -3,6 +3,15 @@
 // One cycle (Cundall & Strack): [rebuild the candidate pairs if a disc moved more than half the
 // skin] -> contact-wise force pass -> particle-wise gather -> walls, links and pressure ->
 // leapfrog -> boundary kinematics (walls move, membrane end discs follow the platens).
+//
+// step() runs a cycle in one parallel region: the contact pass, a barrier, then one pass over the
+// discs that gathers each disc's forces and moves it, and measures how far it is from where it was
+// at the last rebuild (the neighbour check of the next cycle). The discs that walls and membranes
+// act on (a few hundred: membrane discs, discs near a wall) are held back in that pass: one thread
+// gathers them, adds the boundary forces and moves them while the others start on the rest, and
+// then helps (BlockQueue). compute_forces() then integrate() do the same arithmetic in two regions
+// (for the measures a run takes between the two); both give the same bits on any number of
+// threads.
 #pragma once
 
 #include <cstdint>
@@ -12,6 +21,7 @@
 #include "mdem/cell_list.hpp"
 #include "mdem/contacts.hpp"
 #include "mdem/particles.hpp"
+#include "mdem/threading.hpp"
 
 namespace mdem {
 
@@ -26,6 +36,8 @@ struct SystemParams {
   double local_damping = 0.0;               // -, Cundall local damping (preparation only; 0 = off)
   Kernel kernel = Kernel::reference;        // contact-wise kernel (run.kernel)
   bool reorder = false;                     // sort the particle arrays into cell order at every rebuild
+  bool adapt_threads = false;               // step() picks its thread count, up to omp_get_max_threads(), from
+                                            // how fast its cycles run (ThreadGovernor); false: all of them
 };
 
 class System {
@@ -39,7 +51,9 @@ class System {
   std::uint64_t cycle = 0;     // cycles done
   std::uint64_t rebuilds = 0;  // candidate-list rebuilds done
 
-  /// Force the next compute_forces() to rebuild the candidate pairs (after editing the system).
+  /// Force the next compute_forces() to rebuild the candidate pairs. Call it after editing the
+  /// system by hand: after moving discs (the neighbour check measures the displacements that
+  /// integrate() makes, not edits of particles.x/y), adding discs, walls or membranes.
   void invalidate() { stale_ = true; }
 
   /// What decides when the candidate pairs are next rebuilt: the positions at the last rebuild
@@ -66,16 +80,16 @@ class System {
   void compute_forces();
   /// Leapfrog step and boundary kinematics.
   void integrate();
-  /// compute_forces() + integrate().
-  void step() {
-    compute_forces();
-    integrate();
-  }
+  /// compute_forces() + integrate() in one pass over the discs: the same bits.
+  void step();
 
   /// Force along the wall's inward normal that the discs exert on wall w (N per m), contacts only.
   [[nodiscard]] double wall_load(std::uint32_t w) const { return wall_contacts.wall_load(w); }
   /// Force that the membrane end discs tied to wall w exert on it along the inward normal (N per m).
   [[nodiscard]] double membrane_wall_load(std::uint32_t w) const;
+
+  /// The thread count chooser of params.adapt_threads.
+  [[nodiscard]] const ThreadGovernor& governor() const { return governor_; }
 
   /// Kinetic energy (J per m), translational plus rotational, of the discs in `group` (all if < 0).
   [[nodiscard]] double kinetic_energy(int group = -1) const;
@@ -83,6 +97,28 @@ class System {
  private:
   void rebuild();
   [[nodiscard]] bool needs_rebuild() const;
+  /// The largest squared displacement (m^2) of a disc from its place at the last rebuild.
+  [[nodiscard]] double max_displacement2() const;
+  /// Marks the discs that walls and membranes act on (held back in the disc pass of step()).
+  void mark_boundary_discs();
+  /// What mark_boundary_discs() depends on, in short (the sizes of the wall contacts and chains):
+  /// a change without a rebuild (walls or membranes edited) marks them again.
+  [[nodiscard]] std::size_t boundary_signature() const;
+  /// Whether compute_forces/integrate/step thread this system.
+  [[nodiscard]] bool threaded() const;
+  /// The threads of this cycle's parallel regions.
+  [[nodiscard]] int team();
+  /// The contact pass of thread t of nt (a static block of each pair class).
+  void contact_pass(int t, int nt);
+  /// Walls, membrane links and pressure, the end loads and the membranes' damping (serial).
+  void boundary_forces();
+  /// The held discs' cycle after the contact pass (with `gather`: their forces and the boundary
+  /// forces first, else only the step): their step, the walls', the membrane ends'. Returns the
+  /// held discs' largest squared displacement from the last rebuild (m^2).
+  double move_held_discs(bool gather);
+  /// The rest of integrate() after the discs not held moved, d2 their largest squared
+  /// displacement: move_held_discs(false), the neighbour check's value, the cycle count.
+  void finish_integrate(double d2);
   void apply_end_constraints();
   /// f(array index, wall index) for every membrane end disc tied to a wall.
   template <class F>
@@ -96,6 +132,13 @@ class System {
 
   bool stale_ = true;
   double growth_since_build_ = 0.0;  // m
+  double moved2_ = 0.0;       // m^2, max_displacement2() after the last integrate()
+  bool moved_known_ = false;  // moved2_ is that of the current positions
+  aligned_vector<std::uint8_t> held_;     // per disc: 1 if walls or membranes act on it
+  std::vector<std::uint32_t> held_list_;  // those discs, by array index
+  std::size_t held_sig_ = 0;              // boundary_signature() when they were marked
+  ThreadGovernor governor_;
+  double forces_seconds_ = -1.0;  // s, the last compute_forces() (< 0: it rebuilt, or none since integrate())
   CellList cells_;
   aligned_vector<double> x_build_, y_build_;
   std::vector<double> wall_x_build_, wall_y_build_;

@@ -1,10 +1,15 @@
-// When the kernels use threads. Below this many items per loop a parallel region costs more than
-// it saves (and under load its barriers stall), so small systems run on one thread. Results do
-// not depend on it: every threaded loop gives the same bits on any number of threads.
+// When the kernels use threads, and how a loop is split between them. Below parallel_threshold
+// items per loop a parallel region costs more than it saves (and under load its barriers stall),
+// so small systems run on one thread. Results do not depend on it: every threaded loop gives the
+// same bits on any number of threads.
 #pragma once
 
+#include <algorithm>
+#include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <cstdlib>
+#include <memory>
 
 namespace mdem {
 
@@ -15,5 +20,100 @@ inline const std::ptrdiff_t parallel_threshold = [] {
   const char* v = std::getenv("MDEM_PARALLEL_THRESHOLD");
   return v && *v ? static_cast<std::ptrdiff_t>(std::strtoll(v, nullptr, 10)) : std::ptrdiff_t{4096};
 }();
+
+/// Items [begin, end) of a loop.
+struct Block {
+  std::size_t begin = 0, end = 0;
+};
+
+/// Thread t's share of n items among nt threads: contiguous, in thread order, as even as a
+/// multiple of `align` items allows (the last share takes the rest).
+inline Block thread_block(std::size_t n, int t, int nt, std::size_t align = 1) {
+  const std::size_t units = (n + align - 1) / align, tt = static_cast<std::size_t>(t);
+  const std::size_t ntt = static_cast<std::size_t>(std::max(nt, 1));
+  const std::size_t b = units * tt / ntt, e = units * (tt + 1) / ntt;
+  return {std::min(n, b * align), std::min(n, e * align)};
+}
+
+/// Blocks [0, n) of a loop whose blocks are independent, shared out among nt threads: each takes
+/// the blocks of its own contiguous share (thread_block) from the front, then helps the others
+/// from the back of theirs. So a thread that starts late (it had other work, or the machine
+/// descheduled it) leaves its blocks to the others, and each thread otherwise keeps to its own
+/// share (the data it touched in the pass before). One atomic operation per block.
+class BlockQueue {
+ public:
+  BlockQueue(std::size_t n, int nt) : nt_(std::max(nt, 1)), share_(new Share[static_cast<std::size_t>(nt_)]) {
+    for (int t = 0; t < nt_; ++t) {
+      const Block b = thread_block(n, t, nt_);
+      share_[static_cast<std::size_t>(t)].range.store((static_cast<std::uint64_t>(b.begin) << 32) | b.end);
+    }
+  }
+  /// The next block for thread t into `block`; false once every block is taken.
+  bool next(int t, std::size_t& block) {
+    if (take(t, true, block)) return true;
+    for (int u = 1; u < nt_; ++u)
+      if (take((t + u) % nt_, false, block)) return true;
+    return false;
+  }
+
+ private:
+  struct alignas(64) Share {
+    std::atomic<std::uint64_t> range{0};  // (first << 32) | end of the blocks not yet taken
+  };
+  bool take(int t, bool front, std::size_t& block) {
+    std::atomic<std::uint64_t>& r = share_[static_cast<std::size_t>(t)].range;
+    std::uint64_t v = r.load(std::memory_order_relaxed);
+    while (true) {
+      const std::uint64_t lo = v >> 32, hi = v & 0xffffffffu;
+      if (lo >= hi) return false;
+      const std::uint64_t next = front ? ((lo + 1) << 32) | hi : (lo << 32) | (hi - 1);
+      if (r.compare_exchange_weak(v, next, std::memory_order_relaxed)) {
+        block = front ? lo : hi - 1;
+        return true;
+      }
+    }
+  }
+  int nt_;
+  std::unique_ptr<Share[]> share_;
+};
+
+/// Picks the number of threads for a system's cycles from how long they take, so that a run on a
+/// machine that other work keeps busy does not pay for threads that wait for each other (with one
+/// other busy process on a 2-core machine, 2 threads that meet at a barrier twice a cycle are
+/// slower than 1). It runs the cycles on `max_threads` threads, times them, and now and then tries
+/// the other count (1 against max_threads) for a short window, then keeps whichever was faster.
+/// Results do not depend on the thread count, so switching between cycles changes no bit. Only the
+/// time spent in the cycles counts (the caller times them), not what it does in between.
+class ThreadGovernor {
+ public:
+  /// A window of the count in use: this many cycles, or fewer if they took keep_seconds.
+  static constexpr std::int64_t keep_cycles = 1024;
+  static constexpr double keep_seconds = 0.5;
+  /// A window of the other count, after every probe_every windows of the count in use (and at the
+  /// start, after one window as short as a probe): probe_cycles cycles, or fewer (at least
+  /// min_cycles) if they took probe_seconds.
+  static constexpr std::int64_t probe_cycles = 64;
+  static constexpr double probe_seconds = 0.025;
+  static constexpr std::int64_t probe_every = 8;
+  static constexpr std::int64_t min_cycles = 8;
+
+  explicit ThreadGovernor(int max_threads = 1);
+  [[nodiscard]] int max_threads() const { return max_; }
+  /// Threads for the next cycle.
+  [[nodiscard]] int threads() const { return current_; }
+  /// One cycle took `seconds` on threads() threads.
+  void measured(double seconds);
+  /// Seconds per cycle last measured with 1 and with max_threads threads (0: not yet).
+  [[nodiscard]] double seconds_per_cycle(int threads) const;
+
+ private:
+  int max_ = 1, current_ = 1;
+  bool probing_ = false;      // this window runs the other count
+  bool short_ = true;         // this window is as short as a probe (the first one)
+  std::int64_t cycles_ = 0;   // cycles timed in the current window
+  double seconds_ = 0.0;      // their time
+  std::int64_t windows_ = 0;  // windows of the count in use since the last probe
+  double per_cycle_[2] = {0.0, 0.0};  // s, with 1 thread and with max_ threads
+};
 
 }  // namespace mdem

@@ -53,6 +53,11 @@ class Loading {
   /// next output.stages snapshot: what is due. step_relax starts and ends the holds here (the
   /// platens stop or move on).
   CycleEvents after_forces(System& sys, std::int64_t c, double eps11, std::size_t next_stage);
+  /// Whether cycle c of a constant-rate compression, at eps11 (-) before its force pass (the
+  /// platens' positions, which the force pass does not move), is due nothing after its force pass:
+  /// not the last cycle, no history row, no stage. Nothing then reads its forces before its
+  /// integration, so it may run as one System::step. step_relax: never (its holds read the forces).
+  [[nodiscard]] bool nothing_due(std::int64_t c, double eps11, std::size_t next_stage) const;
   /// Before the integration: step_relax lands the last cycle of a step exactly on its target.
   void before_integrate(System& sys) const;
 
