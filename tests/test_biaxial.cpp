@@ -149,6 +149,45 @@ TEST(BiaxialMembranes, ChainsReplaceTheSideWallsFromPlatenToPlaten) {
             PairClass::excluded);
 }
 
+// find_escaped: the inner discs against the outline of the two chains between the platens. Its
+// shortcut (every disc strictly between the chains' innermost centres and the platens) must not
+// change the answer: a disc in a bulge of a chain is inside, one beside the bulge is not.
+TEST(BiaxialMeasures, FindEscapedFindsTheDiscOutsideTheChainsAndNoneInsideABulge) {
+  System sys = scene_system(Scene{});
+  const double w = 0.2, h = 0.3;
+  sys.walls = frame_walls(w, h, table1_law(0.0), smooth_law(Scene{}));
+  const MembraneSpec ms = membrane_spec(Scene{});
+  attach_membranes(sys, ms);
+  Particles& p = sys.particles;
+  std::vector<std::uint32_t> inner;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 6; ++j) inner.push_back(p.add(0.02 + 0.05 * i, 0.02 + 0.05 * j, 0.005, 2600.0));
+  EXPECT_EQ(find_escaped(sys), -1);
+  auto at = [&](std::uint32_t id, double x, double y) {
+    p.x[p.index_of[id]] = x;
+    p.y[p.index_of[id]] = y;
+  };
+  const std::uint32_t d = inner[7];
+  at(d, w + 2.0 * ms.radius, 0.15);  // beyond the right chain
+  EXPECT_EQ(find_escaped(sys), static_cast<std::int64_t>(d));
+  at(d, 0.1, -0.001);  // below the bottom platen
+  EXPECT_EQ(find_escaped(sys), static_cast<std::int64_t>(d));
+  at(d, 0.1, h + 0.001);  // above the top one
+  EXPECT_EQ(find_escaped(sys), static_cast<std::int64_t>(d));
+  at(d, std::nan(""), 0.15);
+  EXPECT_EQ(find_escaped(sys), static_cast<std::int64_t>(d));
+  // the right chain bulges out by 5 cm between y = 0.1 and 0.2 m (linearly from 0.05 and 0.25)
+  const MembraneChain& right = sys.membranes[1];
+  for (const std::uint32_t id : right.ids) {
+    const double y = p.y[p.index_of[id]];
+    p.x[p.index_of[id]] += 0.05 * std::clamp(std::min(y - 0.05, 0.25 - y) / 0.05, 0.0, 1.0);
+  }
+  at(d, w + 0.03, 0.15);  // in the bulge: past the chain's innermost centre, inside the outline
+  EXPECT_EQ(find_escaped(sys), -1);
+  at(d, w + 0.03, 0.03);  // as far out, below the bulge
+  EXPECT_EQ(find_escaped(sys), static_cast<std::int64_t>(d));
+}
+
 TEST(BiaxialPairClasses, MembraneLinkNeighboursExcludedMembraneInnerIsBoundary) {
   const PairClasses classes = biaxial_pair_classes();
   Particles p;
@@ -361,7 +400,10 @@ TEST(BiaxialLoading, ConstantRateStagesAtTheNearestCycleAndRowsEveryRecordInterv
   std::size_t next = 0;
   for (std::int64_t c = 0;; ++c) {
     const double eps11 = static_cast<double>(c) * sc.loading.axial_strain / 100.0;  // the strain at constant speed
+    // nothing due after the force pass: the cycle may run as one System::step
+    const bool quiet = loading.nothing_due(c, eps11, next);
     const CycleEvents e = loading.after_forces(sys, c, eps11, next);
+    EXPECT_EQ(quiet, !e.record && !e.stage && !e.finished) << "cycle " << c;
     EXPECT_FALSE(e.measured);
     if (e.stage) stages.push_back(c), ++next;
     if (e.record) rows.push_back(c);
