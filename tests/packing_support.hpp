@@ -17,6 +17,7 @@
 #include "mdem/scene.hpp"
 #include "mdem/health.hpp"
 #include "mdem/system.hpp"
+#include "mdem/threading.hpp"
 
 namespace mdem::test {
 
@@ -175,7 +176,7 @@ inline std::map<std::uint64_t, ContactRecord> contacts_by_key(const ContactList&
   std::map<std::uint64_t, ContactRecord> m;
   for (std::size_t c = 0; c < cl.size(); ++c)
     m[cl.key[c]] = {cl.u_s[c], cl.theta_r[c], cl.fn[c], cl.ft[c], cl.moment[c], cl.fx[c],
-                    cl.fy[c], cl.torque_i[c], cl.torque_j[c], cl.state[c]};
+                    cl.fy[c], cl.torque_i(c), cl.torque_j(c), cl.state[c]};
   return m;
 }
 inline std::map<std::pair<std::uint32_t, std::uint32_t>, WallContacts::Entry> wall_contacts_by_id(
@@ -193,5 +194,10 @@ struct Threads {
   Threads(const Threads&) = delete;
   Threads& operator=(const Threads&) = delete;
 };
+
+/// Whether every loop is threaded, even a small system's: parallel_threshold is a constant of the
+/// process, 0 when it starts with MDEM_PARALLEL_THRESHOLD=0, which tests/CMakeLists.txt sets for
+/// test_system and test_contacts. A test that needs threaded loops asserts it.
+inline bool every_loop_threaded() { return parallel_threshold == 0; }
 
 }  // namespace mdem::test

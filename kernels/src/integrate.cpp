@@ -1,49 +1,154 @@
+// The leapfrog on Highway vectors (a disc per lane), dispatched at run time like the contact
+// passes; the critical time step below is plain C++.
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "src/integrate.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+
+#include <hwy/highway.h>
+
 #include "mdem/integrate.hpp"
 
-#include "mdem/threading.hpp"
+HWY_BEFORE_NAMESPACE();
+namespace mdem::HWY_NAMESPACE {
+namespace {
+namespace hn = hwy::HWY_NAMESPACE;
+template <class D>
+using Vec = hn::Vec<D>;
+
+/// -1, 0, +1 as v < 0, v = 0 (or NaN), v > 0.
+template <class D>
+HWY_INLINE Vec<D> sign_of(D d, Vec<D> v) {
+  const Vec<D> zero = hn::Zero(d);
+  return hn::IfThenElse(hn::Gt(v, zero), hn::Set(d, 1.0), hn::IfThenElse(hn::Lt(v, zero), hn::Set(d, -1.0), zero));
+}
+
+/// The state of the discs [k, k + lanes), advanced by one step:
+///   v += dt F/m (F less gamma |F| sign(v) when damped), x += dt v; omega and theta alike.
+template <bool Damped, class D>
+struct Step {
+  Vec<D> x, y, vx, vy, w, th;
+  HWY_INLINE Step(D d, const Particles& p, std::size_t k, Vec<D> dt, Vec<D> gamma)
+      : x(hn::LoadU(d, p.x.data() + k)), y(hn::LoadU(d, p.y.data() + k)), vx(hn::LoadU(d, p.vx.data() + k)),
+        vy(hn::LoadU(d, p.vy.data() + k)), w(hn::LoadU(d, p.omega.data() + k)), th(hn::LoadU(d, p.theta.data() + k)) {
+    Vec<D> ax = hn::LoadU(d, p.fx.data() + k), ay = hn::LoadU(d, p.fy.data() + k), at = hn::LoadU(d, p.torque.data() + k);
+    if constexpr (Damped) {
+      ax = hn::Sub(ax, hn::Mul(hn::Mul(gamma, hn::Abs(ax)), sign_of(d, vx)));
+      ay = hn::Sub(ay, hn::Mul(hn::Mul(gamma, hn::Abs(ay)), sign_of(d, vy)));
+      at = hn::Sub(at, hn::Mul(hn::Mul(gamma, hn::Abs(at)), sign_of(d, w)));
+    }
+    const Vec<D> im = hn::LoadU(d, p.inv_mass.data() + k), ii = hn::LoadU(d, p.inv_inertia.data() + k);
+    vx = hn::Add(vx, hn::Mul(hn::Mul(dt, ax), im));
+    vy = hn::Add(vy, hn::Mul(hn::Mul(dt, ay), im));
+    w = hn::Add(w, hn::Mul(hn::Mul(dt, at), ii));
+    x = hn::Add(x, hn::Mul(dt, vx));
+    y = hn::Add(y, hn::Mul(dt, vy));
+    th = hn::Add(th, hn::Mul(dt, w));
+  }
+  HWY_INLINE void store(D d, Particles& p, std::size_t k) const {
+    hn::StoreU(x, d, p.x.data() + k);
+    hn::StoreU(y, d, p.y.data() + k);
+    hn::StoreU(vx, d, p.vx.data() + k);
+    hn::StoreU(vy, d, p.vy.data() + k);
+    hn::StoreU(w, d, p.omega.data() + k);
+    hn::StoreU(th, d, p.theta.data() + k);
+  }
+  HWY_INLINE void store(D d, Particles& p, std::size_t k, hn::Mask<D> m) const {
+    hn::BlendedStore(x, m, d, p.x.data() + k);
+    hn::BlendedStore(y, m, d, p.y.data() + k);
+    hn::BlendedStore(vx, m, d, p.vx.data() + k);
+    hn::BlendedStore(vy, m, d, p.vy.data() + k);
+    hn::BlendedStore(w, m, d, p.omega.data() + k);
+    hn::BlendedStore(th, m, d, p.theta.data() + k);
+  }
+};
+
+/// The discs [k, k + lanes) not held: moved; returns the running maximum of their squared
+/// distance from (x_ref, y_ref).
+template <bool Damped, class D>
+HWY_INLINE Vec<D> step_lanes(D d, Particles& p, std::size_t k, Vec<D> dt, Vec<D> gamma, const LeapfrogScope& s,
+                             Vec<D> d2) {
+  const Step<Damped, D> st(d, p, k, dt, gamma);
+  hn::Mask<D> move = hn::FirstN(d, hn::Lanes(d));
+  if (s.hold) {
+    const hn::Rebind<std::uint8_t, D> du8;
+    const hn::Rebind<std::uint32_t, D> du32;
+    const hn::Rebind<std::uint64_t, D> du64;
+    const auto held = hn::PromoteTo(du64, hn::PromoteTo(du32, hn::LoadU(du8, s.hold + k)));
+    // the FirstN keeps a one-lane vector's mask to its lane (its register's other lanes compare
+    // equal too, and a blended store would write them)
+    move = hn::And(hn::RebindMask(d, hn::Eq(held, hn::Zero(du64))), hn::FirstN(d, hn::Lanes(d)));
+    st.store(d, p, k, move);
+  } else {
+    st.store(d, p, k);
+  }
+  if (s.x_ref) {
+    const Vec<D> dx = hn::Sub(st.x, hn::LoadU(d, s.x_ref + k)), dy = hn::Sub(st.y, hn::LoadU(d, s.y_ref + k));
+    d2 = hn::Max(d2, hn::IfThenElseZero(move, hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy))));
+  }
+  return d2;
+}
+
+template <bool Damped>
+double leapfrog_range(Particles& p, double dt, double gamma, std::size_t k0, std::size_t k1, const LeapfrogScope& s) {
+  const hn::ScalableTag<double> d;
+  const hn::CappedTag<double, 1> d1;
+  const std::size_t lanes = hn::Lanes(d);
+  auto d2 = hn::Zero(d);
+  std::size_t k = k0;
+  for (; k + lanes <= k1; k += lanes) d2 = step_lanes<Damped>(d, p, k, hn::Set(d, dt), hn::Set(d, gamma), s, d2);
+  auto d2_tail = hn::Zero(d1);
+  for (; k < k1; ++k) d2_tail = step_lanes<Damped>(d1, p, k, hn::Set(d1, dt), hn::Set(d1, gamma), s, d2_tail);
+  return std::max(hn::GetLane(hn::MaxOfLanes(d, d2)), hn::GetLane(d2_tail));
+}
+
+}  // namespace
+
+double LeapfrogBlock(Particles& p, double dt, double gamma, std::size_t k0, std::size_t k1, const LeapfrogScope& s) {
+  return gamma > 0.0 ? leapfrog_range<true>(p, dt, gamma, k0, k1, s) : leapfrog_range<false>(p, dt, 0.0, k0, k1, s);
+}
+
+void LeapfrogDiscs(Particles& p, double dt, double gamma, const std::uint32_t* discs, std::size_t n) {
+  const hn::CappedTag<double, 1> d1;
+  for (std::size_t q = 0; q < n; ++q) {
+    if (gamma > 0.0) Step<true, decltype(d1)>(d1, p, discs[q], hn::Set(d1, dt), hn::Set(d1, gamma)).store(d1, p, discs[q]);
+    else Step<false, decltype(d1)>(d1, p, discs[q], hn::Set(d1, dt), hn::Zero(d1)).store(d1, p, discs[q]);
+  }
+}
+
+}  // namespace mdem::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "mdem/threading.hpp"
+
 namespace mdem {
 
-namespace {
-template <bool Damped>
-void leapfrog_impl(Particles& p, double dt, double gamma) {
-  const auto n = static_cast<std::ptrdiff_t>(p.size());
-  double* __restrict x = p.x.data();
-  double* __restrict y = p.y.data();
-  double* __restrict vx = p.vx.data();
-  double* __restrict vy = p.vy.data();
-  double* __restrict w = p.omega.data();
-  double* __restrict th = p.theta.data();
-  const double* __restrict fx = p.fx.data();
-  const double* __restrict fy = p.fy.data();
-  const double* __restrict tq = p.torque.data();
-  const double* __restrict im = p.inv_mass.data();
-  const double* __restrict ii = p.inv_inertia.data();
-#pragma omp parallel for simd schedule(static) if (n > parallel_threshold)
-  for (std::ptrdiff_t k = 0; k < n; ++k) {
-    double ax = fx[k], ay = fy[k], at = tq[k];
-    if constexpr (Damped) {
-      ax -= gamma * std::abs(ax) * (vx[k] > 0 ? 1.0 : (vx[k] < 0 ? -1.0 : 0.0));
-      ay -= gamma * std::abs(ay) * (vy[k] > 0 ? 1.0 : (vy[k] < 0 ? -1.0 : 0.0));
-      at -= gamma * std::abs(at) * (w[k] > 0 ? 1.0 : (w[k] < 0 ? -1.0 : 0.0));
-    }
-    vx[k] += dt * ax * im[k];
-    vy[k] += dt * ay * im[k];
-    w[k] += dt * at * ii[k];
-    x[k] += dt * vx[k];
-    y[k] += dt * vy[k];
-    th[k] += dt * w[k];
-  }
+HWY_EXPORT(LeapfrogBlock);
+HWY_EXPORT(LeapfrogDiscs);
+
+double leapfrog_block(Particles& p, double dt, double local_damping, std::size_t begin,
+                      std::size_t end, const LeapfrogScope& scope) {
+  if (begin >= end) return 0.0;
+  return HWY_DYNAMIC_DISPATCH(LeapfrogBlock)(p, dt, local_damping, begin, end, scope);
 }
-}  // namespace
+
+void leapfrog_discs(Particles& p, double dt, double local_damping, std::span<const std::uint32_t> discs) {
+  if (!discs.empty()) HWY_DYNAMIC_DISPATCH(LeapfrogDiscs)(p, dt, local_damping, discs.data(), discs.size());
+}
 
 void leapfrog(Particles& p, double dt, double local_damping) {
-  if (local_damping > 0.0) leapfrog_impl<true>(p, dt, local_damping);
-  else leapfrog_impl<false>(p, dt, 0.0);
+  const std::size_t n = p.size();
+#pragma omp parallel if (static_cast<std::ptrdiff_t>(n) > parallel_threshold)
+  {
+    const Block b = thread_block(n, omp_get_thread_num(), omp_get_num_threads(), 8);
+    leapfrog_block(p, dt, local_damping, b.begin, b.end, {});
+  }
 }
 
 namespace {
@@ -95,3 +200,4 @@ double critical_time_step(const ContactParams& c, const Particles& p, bool rolli
 }
 
 }  // namespace mdem
+#endif  // HWY_ONCE

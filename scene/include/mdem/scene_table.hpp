@@ -149,7 +149,8 @@
   X(analysis, search_window, double, 8.0, "d50", positive(), "width of the trial strips of the band search")
 
 #define MDEM_SCENE_run(X)                                                                               \
-  X(run, threads, std::int64_t, 0, "-", closed(0, 1024), "OpenMP threads (0: all cores)")              \
+  X(run, threads, std::int64_t, 0, "-", closed(0, 1024),                                                \
+    "OpenMP threads (0: up to all cores, fewer while that runs the cycles faster)")                     \
   X(run, kernel, std::string, "fast", "", one_of("fast|reference"),                                     \
     "the contact-wise kernel (reference: one contact at a time, the same bits)")                        \
   X(run, cache, std::string, "", "", any(), "folder of cached reference assemblies (\"\": <out>/../.mdem-cache)")

@@ -28,4 +28,19 @@ void check_finite(const System& sys, const std::string& phase, const std::string
 /// the disc and the quantity that is not finite, the phase, the cycle and `where`.
 void compute_forces_checked(System& sys, const std::string& phase, const std::string& where);
 
+/// Throws what compute_forces_checked does for a cycle that failed with e (non-finite values first).
+[[noreturn]] void throw_cycle_failure(const System& sys, const std::string& phase, const std::runtime_error& e,
+                                      const std::string& where);
+
+/// A whole cycle (System::step: compute_forces() then integrate() in one pass, the same bits), with
+/// compute_forces_checked's report; where() makes the text of it only when it is needed.
+template <class Where>
+void step_checked(System& sys, const std::string& phase, const Where& where) {
+  try {
+    sys.step();
+  } catch (const std::runtime_error& e) {
+    throw_cycle_failure(sys, phase, e, where());
+  }
+}
+
 }  // namespace mdem
