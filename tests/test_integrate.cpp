@@ -11,6 +11,7 @@
 #include <random>
 #include <vector>
 
+#include "mdem/boundaries.hpp"
 #include "mdem/contact_law.hpp"
 #include "mdem/health.hpp"
 #include "mdem/integrate.hpp"
@@ -25,6 +26,7 @@ using test::make_box;
 using test::Threads;
 
 constexpr double eps = std::numeric_limits<double>::epsilon();
+constexpr double inf_inertia() { return std::numeric_limits<double>::infinity(); }
 
 void no_damping(ContactParams& c) {
   c.damping_ratio = 0.0;
@@ -370,6 +372,81 @@ TEST(IntegrateCriticalStep, MatchesTheDocumentedFormula) {
   const double inf = std::numeric_limits<double>::infinity();
   EXPECT_EQ(critical_time_step(c, inf, inertia, r, true, 4), critical_time_step(c, m, inertia, r, true, 4));
   EXPECT_EQ(critical_time_step(c, inf, inf, r, true, 4), inf);
+}
+
+// A disc's mix of neighbours: disc contacts (2 k/m a contact, the dashpots with m/2), rigid walls
+// (k/m: the wall neither moves nor turns; dashpots with the whole mass) and membrane links (2 k/m a
+// link, dashpot with m/2), each against the hand-written root of l_k h^2 + 2 l_c h = 4.
+TEST(IntegrateCriticalStep, WallsAndLinksAddToTheBlocksTheyLoad) {
+  auto root = [](double l_k, double l_c) { return (std::sqrt(l_c * l_c + 4.0 * l_k) - l_c) / l_k; };
+  const ContactParams c = table1_law(5.0);
+  const double r = 4e-3, m = disc_mass(r, 2600.0), inertia = 0.5 * m * r * r;
+  auto disc = [&](double mass, double inertia_, double radius) {
+    DiscStepSums s;
+    s.mass = mass, s.inertia = inertia_, s.radius = radius;
+    return s;
+  };
+  // disc contacts alone: critical_time_step, bit for bit
+  for (const int z : {1, 4, 6})
+    for (const bool rolling : {false, true})
+      EXPECT_EQ(disc(m, inertia, r).add_disc_contacts(c, rolling, z).step(),
+                critical_time_step(c, m, inertia, r, rolling, z));
+  // one wall contact: translation k_n/m with c_n = 2 zeta sqrt(m k_n); rotation (k_r + k_s r^2)/I
+  // with eta_r + 2 zeta sqrt(m k_s) r^2
+  const DiscStepSums wall = disc(m, inertia, r).add_wall_contacts(c, true, 1);
+  const double cn_w = 2 * c.damping_ratio * std::sqrt(m * c.kn), cs_w = 2 * c.damping_ratio * std::sqrt(m * c.ks);
+  EXPECT_NEAR(wall.translation_step(), root(c.kn / m, cn_w / m), 64 * eps * root(c.kn / m, cn_w / m));
+  const double t_rot = root((c.kr + c.ks * r * r) / inertia, (c.eta_r + cs_w * r * r) / inertia);
+  EXPECT_NEAR(wall.rotation_step(), t_rot, 64 * eps * t_rot);
+  // without its rolling element the wall adds k_s r^2 only
+  const double t_rot0 = root(c.ks * r * r / inertia, cs_w * r * r / inertia);
+  EXPECT_NEAR(disc(m, inertia, r).add_wall_contacts(c, false, 1).rotation_step(), t_rot0, 64 * eps * t_rot0);
+  // a chain disc between two links of k = 1e10 N/m, undamped: 2/sqrt(4 k/m) = sqrt(m/k); damped
+  // (zeta 0.05, c = 2 zeta sqrt((m/2) k)): the root with l_c = 4 c/m
+  const double mm = disc_mass(8e-3, 2600.0), k = 1e10;
+  EXPECT_NEAR(disc(mm, inf_inertia(), 8e-3).add_links(k, 0.0, 2).step(), std::sqrt(mm / k), 8 * eps * std::sqrt(mm / k));
+  const double cl = 2 * 0.05 * std::sqrt(0.5 * mm * k);
+  EXPECT_NEAR(disc(mm, inf_inertia(), 8e-3).add_links(k, 0.05, 2).step(), root(4 * k / mm, 4 * cl / mm),
+              64 * eps * root(4 * k / mm, 4 * cl / mm));
+  // the sums add: links and contacts together allow less than either
+  const DiscStepSums both = disc(mm, inf_inertia(), 8e-3).add_links(k, 0.0, 2).add_disc_contacts(c, false, 4);
+  EXPECT_LT(both.translation_step(), std::sqrt(mm / k));
+}
+
+// The bound of the links is the chain's own stability limit: an undamped chain of 64 discs linked
+// in a line (linear links, no contacts), nudged at random, stays bounded at 0.98 of
+// DiscStepSums' link bound sqrt(m/k) and blows up at 1.02 (its highest mode, w = 2 sqrt(k/m)
+// cos(pi/128), grows by 1.49 a step there).
+TEST(IntegrateCriticalStep, AChainOfLinksDivergesJustAboveItsBound) {
+  const double r = 8e-3, k = 1e10;
+  auto run = [&](double factor) {
+    Particles p;
+    MembraneChain chain;
+    for (int q = 0; q < 64; ++q)
+      chain.ids.push_back(p.add(2.0 * r * q, 0.0, r, 2600.0, Group::membrane_left, q));
+    chain.k_link = k;
+    chain.tension_only = false;
+    chain.reset_rest_lengths(p);
+    DiscStepSums s;
+    s.mass = 1.0 / p.inv_mass[0], s.inertia = 1.0 / p.inv_inertia[0], s.radius = r;
+    const double dt = factor * s.add_links(k, 0.0, 2).translation_step();
+    EXPECT_NEAR(dt / factor, std::sqrt(s.mass / k), 1e-12 * dt);
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> nudge(-1e-6, 1e-6);
+    for (std::size_t q = 0; q < p.size(); ++q) p.x[q] += nudge(rng);
+    double worst = 0.0;
+    for (int step = 0; step < 400; ++step) {
+      std::fill(p.fx.begin(), p.fx.end(), 0.0);
+      std::fill(p.fy.begin(), p.fy.end(), 0.0);
+      std::fill(p.torque.begin(), p.torque.end(), 0.0);
+      chain.apply(p);
+      leapfrog(p, dt, 0.0);
+      for (std::size_t q = 0; q < p.size(); ++q) worst = std::max(worst, std::abs(p.x[q] - 2.0 * r * p.id[q]));
+    }
+    return worst;
+  };
+  EXPECT_LT(run(0.98), 1e-4);   // bounded: within 100 x the nudges
+  EXPECT_GT(run(1.02), 1.0);    // 1e6 x the nudges and growing
 }
 
 TEST(IntegrateCriticalStep, SetOfDiscsTakesTheWorstDisc) {

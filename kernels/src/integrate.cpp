@@ -46,7 +46,6 @@ void leapfrog(Particles& p, double dt, double local_damping) {
   else leapfrog_impl<false>(p, dt, 0.0);
 }
 
-namespace {
 // Largest stable step of x'' + l_c x' + l_k x = 0 under the leapfrog, whose dashpot sees the
 // velocity of the previous half step: h^2 l_k + 2 h l_c < 4, i.e. h < 2/(sqrt(l_k + l_c^2/4) +
 // l_c/2) (= 2 (sqrt(1 + zeta^2) - zeta)/w for l_k = w^2, l_c = 2 zeta w). l_k, l_c in 1/s^2, 1/s.
@@ -55,28 +54,69 @@ double damped_step_limit(double l_k, double l_c) {
   if (!(l_c > 0.0)) return 2.0 / std::sqrt(l_k);
   return 2.0 / (std::sqrt(l_k + 0.25 * l_c * l_c) + 0.5 * l_c);
 }
-}  // namespace
 
-double critical_time_step(const ContactParams& c, double m_min, double inertia_min, double r_min,
-                          bool rolling, int coordination) {
-  const double z2 = 2.0 * std::max(coordination, 1);
-  const double inf = std::numeric_limits<double>::infinity();
+DiscStepSums& DiscStepSums::add_disc_contacts(const ContactParams& c, bool rolling, int n) {
+  const double z2 = 2.0 * n;
   // dashpots c = 2 zeta sqrt(m_eff k) with the partner an equal disc, m_eff = m/2: the largest
   // damping per unit mass a contact can add to a disc's row (c/m_i + c/sqrt(m_i m_j) is largest at
   // m_j = m_i; a wall, m_eff = m and no partner, adds less). A disc whose translation is
   // prescribed (m infinite) takes the mass of a disc of its inertia, 2 I/r^2, for its shear dashpot.
-  const double r2 = r_min * r_min;
-  const double m_eff = 0.5 * (std::isfinite(m_min) ? m_min : 2.0 * inertia_min / r2);
+  const double r2 = radius * radius;
+  const double m_eff = 0.5 * (std::isfinite(mass) ? mass : 2.0 * inertia / r2);
   const double cn = 2.0 * c.damping_ratio * std::sqrt(m_eff * c.kn);
   const double cs = 2.0 * c.damping_ratio * std::sqrt(m_eff * c.ks);
-  const double t_trans =
-      std::isfinite(m_min) ? damped_step_limit(z2 * c.kn / m_min, z2 * cn / m_min) : inf;
-  const double k_rot = (rolling ? c.kr : 0.0) + c.ks * r2;
-  const double c_rot = (rolling ? c.eta_r : 0.0) + cs * r2;
-  const double t_rot = std::isfinite(inertia_min)
-                           ? damped_step_limit(z2 * k_rot / inertia_min, z2 * c_rot / inertia_min)
-                           : inf;
-  return std::min(t_trans, t_rot);
+  if (std::isfinite(mass)) {
+    k_trans += z2 * c.kn / mass;
+    c_trans += z2 * cn / mass;
+  }
+  if (std::isfinite(inertia)) {
+    k_rot += z2 * ((rolling ? c.kr : 0.0) + c.ks * r2) / inertia;
+    c_rot += z2 * ((rolling ? c.eta_r : 0.0) + cs * r2) / inertia;
+  }
+  return *this;
+}
+
+DiscStepSums& DiscStepSums::add_wall_contacts(const ContactParams& c, bool rolling, int n) {
+  const double z = n;
+  const double r2 = radius * radius;
+  const double m_eff = std::isfinite(mass) ? mass : 0.0;  // a prescribed disc: no dashpot (the law's)
+  const double cn = 2.0 * c.damping_ratio * std::sqrt(m_eff * c.kn);
+  const double cs = 2.0 * c.damping_ratio * std::sqrt(m_eff * c.ks);
+  if (std::isfinite(mass)) {
+    k_trans += z * c.kn / mass;
+    c_trans += z * cn / mass;
+  }
+  if (std::isfinite(inertia)) {
+    k_rot += z * ((rolling ? c.kr : 0.0) + c.ks * r2) / inertia;
+    c_rot += z * ((rolling ? c.eta_r : 0.0) + cs * r2) / inertia;
+  }
+  return *this;
+}
+
+DiscStepSums& DiscStepSums::add_links(double k, double zeta, int n) {
+  if (!std::isfinite(mass)) return *this;
+  const double z2 = 2.0 * n;
+  const double c = 2.0 * zeta * std::sqrt(0.5 * mass * k);
+  k_trans += z2 * k / mass;
+  c_trans += z2 * c / mass;
+  return *this;
+}
+
+double DiscStepSums::translation_step() const {
+  return std::isfinite(mass) ? damped_step_limit(k_trans, c_trans) : std::numeric_limits<double>::infinity();
+}
+double DiscStepSums::rotation_step() const {
+  return std::isfinite(inertia) ? damped_step_limit(k_rot, c_rot) : std::numeric_limits<double>::infinity();
+}
+double DiscStepSums::step() const { return std::min(translation_step(), rotation_step()); }
+
+double critical_time_step(const ContactParams& c, double m_min, double inertia_min, double r_min,
+                          bool rolling, int coordination) {
+  DiscStepSums s;
+  s.mass = m_min;
+  s.inertia = inertia_min;
+  s.radius = r_min;
+  return s.add_disc_contacts(c, rolling, std::max(coordination, 1)).step();
 }
 
 double critical_time_step(const ContactParams& c, const Particles& p, bool rolling, int coordination) {

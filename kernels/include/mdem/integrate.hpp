@@ -24,6 +24,40 @@ void leapfrog(Particles& p, double dt, double local_damping);
 double critical_time_step(const ContactParams& c, double m_min, double inertia_min, double r_min,
                           bool rolling, int coordination = 4);
 
+/// Largest stable leapfrog step (s) of x'' + l_c x' + l_k x = 0, whose dashpot sees the velocity
+/// of the previous half step: 2 / (sqrt(l_k + l_c^2/4) + l_c/2); l_k in 1/s^2, l_c in 1/s
+/// (infinite when both are 0).
+double damped_step_limit(double l_k, double l_c);
+
+/// One disc's share of the stability bound, for a disc with a mix of neighbours: the Gershgorin row
+/// sums (per unit mass or inertia) that its contacts and links add to its translation and rotation
+/// blocks, and the critical step they allow (the bound of critical_time_step, which is one disc
+/// with `coordination` contacts with discs like itself).
+struct DiscStepSums {
+  double mass = 0.0;      // kg (infinite: prescribed translation)
+  double inertia = 0.0;   // kg m^2 (infinite: prescribed rotation)
+  double radius = 0.0;    // m
+  double k_trans = 0.0;   // 1/s^2, translation: stiffness per unit mass
+  double c_trans = 0.0;   // 1/s, translation: damping per unit mass
+  double k_rot = 0.0;     // 1/s^2, rotation: stiffness per unit inertia
+  double c_rot = 0.0;     // 1/s, rotation: damping per unit inertia
+
+  /// n contacts of law c with discs like this one: each adds k to the diagonal and k to the
+  /// partner's column (2 k/m), its dashpots with m_eff = m/2. The shear spring and dashpot always
+  /// count, the rolling ones when `rolling`.
+  DiscStepSums& add_disc_contacts(const ContactParams& c, bool rolling, int n);
+  /// n contacts of law c with rigid walls (which neither move nor turn): the diagonal only (k/m),
+  /// the dashpots with m_eff = m (disc_wall_geometry).
+  DiscStepSums& add_wall_contacts(const ContactParams& c, bool rolling, int n);
+  /// n links of stiffness k (N/m) and dashpot ratio zeta to discs like this one (a membrane chain:
+  /// 2 k/m each, the dashpot with m_eff = m/2 as MembraneChain's).
+  DiscStepSums& add_links(double k, double zeta, int n);
+
+  [[nodiscard]] double translation_step() const;  // s
+  [[nodiscard]] double rotation_step() const;     // s
+  [[nodiscard]] double step() const;              // s, the smaller
+};
+
 /// The same for a set of discs: the smallest of the discs' own bounds (each disc with its mass,
 /// inertia and radius; prescribed parts, inverse mass or inertia 0, do not count).
 double critical_time_step(const ContactParams& c, const Particles& p, bool rolling,
