@@ -148,24 +148,36 @@ class RunFolder : public RunObserver {
   int snapshot_ = 0;  // number of the next snapshot (particles_NNNN.vtu, stages/frame_NNNN.bin)
 };
 
+/// "KEY = VALUE makes the critical step X s < STEP = Y s (WHAT); ..." for a step above its bound.
+std::string step_error(const StepBound& b, const std::string& phase, const std::string& step_key, double step) {
+  return format("%s = %s makes the %scritical step %.2g s < %s = %.4g s (%s); lower %s or %s, or set "
+                "time.allow_unstable = true",
+                b.key.c_str(), b.value.c_str(), phase.c_str(), b.step, step_key.c_str(), step, b.what.c_str(),
+                step_key.c_str(), b.key.c_str());
+}
+
 /// Refuses a time step above its critical one (InputError), after saying both.
-void check_time_steps(const Scene& sc, const ParticleFile* file) {
+void check_time_steps(const Scene& sc, const ParticleFile* file, std::ostream& info) {
   const TimeSteps t = time_steps(sc, file ? file->r : sc.specimen.radii);
-  std::cout << format("time step %.3g s, critical time step %.3g s (ratio %.2f)", sc.time.dt, t.critical,
-                      sc.time.dt / t.critical)
-            << '\n';
+  info << format("time step %.3g s, critical time step %.3g s (ratio %.2f; %s, %s)", sc.time.dt, t.critical,
+                 sc.time.dt / t.critical, t.limit.what.c_str(), t.limit.key.c_str())
+       << '\n';
   if (sc.time.dt > t.critical && !sc.time.allow_unstable)
-    throw InputError(format("time.dt = %.4g s exceeds the critical time step %.4g s; lower it or set "
-                            "time.allow_unstable = true",
-                            sc.time.dt, t.critical));
+    throw InputError(step_error(t.limit, "", "time.dt", sc.time.dt));
   if (sc.specimen.boundaries != "biaxial") return;
-  std::cout << format("preparation time step %.3g s, critical %.3g s (ratio %.2f)", t.preparation,
-                      t.preparation_critical, t.preparation / t.preparation_critical)
-            << '\n';
+  info << format("preparation time step %.3g s, critical %.3g s (ratio %.2f; %s, %s)", t.preparation,
+                 t.preparation_critical, t.preparation / t.preparation_critical, t.preparation_limit.what.c_str(),
+                 t.preparation_limit.key.c_str())
+       << '\n';
   if (t.preparation > t.preparation_critical && !sc.time.allow_unstable)
-    throw InputError(format("preparation.dt = %.4g s exceeds the preparation's critical time step %.4g s (no "
-                            "rolling resistance); lower it or set time.allow_unstable = true",
-                            sc.preparation.dt, t.preparation_critical));
+    throw InputError(step_error(t.preparation_limit, "preparation's ", "preparation.dt", t.preparation));
+}
+
+/// Everything that can be checked of a scene and its particle file before a run: the time steps
+/// against every critical one (printed on `info`; `warn`: for the checks to come).
+void check_scene_input(const Scene& sc, const ParticleFile* file, std::ostream& info, std::ostream& warn) {
+  check_time_steps(sc, file, info);
+  (void)warn;
 }
 
 /// reference.json: what kind of specimen the reference assembly is (describe_reference) and how it
@@ -393,6 +405,13 @@ std::string particle_file_hash(const Scene& sc) {
   return hash_hex(bytes.str());
 }
 
+void check_scene(const Scene& sc, std::ostream& info, std::ostream& warn) {
+  check_boundaries(sc, RunOptions{});
+  std::unique_ptr<ParticleFile> file;
+  if (!sc.specimen.file.empty()) file = std::make_unique<ParticleFile>(read_particle_file(sc.specimen.file));
+  check_scene_input(sc, file.get(), info, warn);
+}
+
 int run_scene(const Scene& sc, const RunOptions& opt) {
   check_boundaries(sc, opt);
   if (sc.run.threads > 0) omp_set_num_threads(static_cast<int>(sc.run.threads));
@@ -405,7 +424,7 @@ int run_scene(const Scene& sc, const RunOptions& opt) {
     file = std::make_unique<ParticleFile>(read_particle_file(sc.specimen.file));
     file_hash = particle_file_hash(sc);
   }
-  if (!opt.resume) check_time_steps(sc, file.get());
+  if (!opt.resume) check_scene_input(sc, file.get(), std::cout, std::cerr);
   System sys = scene_system(sc);
   Checkpointer checkpoints(opt.out, sc.output.checkpoint_every, opt.scene_text);
   LoopState ls;

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <ostream>
 #include <stdexcept>
 #include <string>
 
@@ -37,6 +38,11 @@ class InputError : public std::runtime_error {
 /// one the run started with). Returns 0 on success; throws InputError, Interrupted
 /// (checkpoint.hpp) or std::runtime_error.
 int run_scene(const Scene& scene, const RunOptions& opt);
+
+/// What `mdem check` and every run check of a scene before anything is written: the boundaries
+/// against the particle file, the file itself, every time step against its critical one (printed on
+/// `info`, with the key that sets it). Throws InputError.
+void check_scene(const Scene& scene, std::ostream& info, std::ostream& warn);
 
 /// hash_hex of the bytes of the scene's particle file ("" for a generated specimen): part of its
 /// reference assembly's cache key (reference_cache_name).

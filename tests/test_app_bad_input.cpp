@@ -96,7 +96,16 @@ const std::vector<Case>& cases() {
       {"missing scene file", kNoScene, {"@/nonexistent.toml"}, "", 2, {"cannot read the scene file", "nonexistent.toml"}},
       {"scene file is a folder", kNoScene, {"@"}, "", 2, {"cannot read the scene file", "it is a directory"}},
       {"critical time step exceeded", "[time]\ndt = 1e-3\n", {}, "", 2,
-       {"time.dt = 0.001 s exceeds the critical time step", "time.allow_unstable"}},
+       {"contact.eta_r = 0.01 N m s/rad makes the critical step 1.5e-05 s < time.dt = 0.001 s",
+        "the rotation of a 0.004 m disc", "time.allow_unstable"}},
+      // every stiffness counts: the membrane links (6.58e-6 s, test_biaxial's hand formula), the
+      // platens' rolling spring where the discs have none, the preparation's step
+      {"membrane links too stiff for time.dt", "[membrane]\nk_link = 1e10\n", {}, "", 2,
+       {"membrane.k_link = 1e+10 N/m makes the critical step 6.6e-06 s < time.dt = 1e-05 s", "membrane disc"}},
+      {"platen rolling spring too stiff for time.dt", "[contact]\nalpha = 0.0\nkr = 1e5\n[wall]\nalpha = 1.0\n", {},
+       "", 2, {"wall.alpha = 1 (the rolling spring contact.kr = 100000", "makes the critical step 6.2e-06 s < time.dt"}},
+      {"preparation.dt above its critical step", "[preparation]\ndt = 3e-5\n", {}, "", 2,
+       {"contact.kn = 1e+08 N/m makes the preparation's critical step 2.3e-05 s < preparation.dt = 3e-05 s"}},
       {"output.checkpoint_every < 0", "[output]\ncheckpoint_every = -1\n", {}, "", 2,
        {"s.toml:2:", "output.checkpoint_every: must be >= 0, got -1"}},
       {"stages beyond the final strain", "[output]\nstages = [0.0, 0.1]\n", {}, "", 2, {"output.stages"}},
@@ -189,6 +198,26 @@ TEST(BadInput, EachCaseExitsWithItsCodeNamesTheCulpritAndWritesNothing) {
   }
   std::cout << "[ bad input ] " << cases().size() << " cases\n";
   fs::remove_all(root);
+}
+
+// mdem check runs the checks a run does before it starts: the time steps against every critical
+// step (the default scene's ratio printed, a too-stiff membrane refused with its key, exit code 2).
+TEST(BadInput, CheckRefusesWhatARunRefuses) {
+  const fs::path dir = fresh_dir("bad_check");
+  const Result ok = run_mdem({"check", ""}, dir);
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  EXPECT_NE(ok.err.find("time step 1e-05 s, critical time step 1.48e-05 s (ratio 0.68"), std::string::npos) << ok.err;
+  EXPECT_NE(ok.err.find("preparation time step 1.97e-05 s, critical 2.31e-05 s (ratio 0.85"), std::string::npos);
+  EXPECT_EQ(ok.err.find("warning"), std::string::npos) << ok.err;
+  const Result stiff = run_mdem({"check", "", "--set", "membrane.k_link=1e10"}, dir);
+  EXPECT_EQ(stiff.code, 2);
+  EXPECT_NE(stiff.err.find("mdem: error: membrane.k_link = 1e+10 N/m makes the critical step 6.6e-06 s < time.dt"),
+            std::string::npos) << stiff.err;
+  const Result wall = run_mdem({"check", "", "--set", "contact.alpha=0", "--set", "contact.kr=1e5", "--set",
+                                "wall.alpha=1"}, dir);
+  EXPECT_EQ(wall.code, 2);
+  EXPECT_NE(wall.err.find("mdem: error: wall.alpha = 1"), std::string::npos) << wall.err;
+  fs::remove_all(dir);
 }
 
 // An existing, non-empty output folder is refused without --force; nothing in it changes.

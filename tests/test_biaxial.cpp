@@ -26,6 +26,7 @@
 #include "mdem/biaxial/reference.hpp"
 #include "mdem/biaxial/servo.hpp"
 #include "mdem/biaxial/specimen.hpp"
+#include "mdem/integrate.hpp"
 #include "mdem/contacts.hpp"
 #include "mdem/particles.hpp"
 #include "mdem/scene.hpp"
@@ -115,7 +116,76 @@ TEST(BiaxialSpecimen, FileDiscsStartAtTheOriginWithTheirVelocities) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// the membranes and the pair classes
+// the critical time steps of a scene: every stiffness it has
+
+// (sqrt(l_c^2 + 4 l_k) - l_c)/l_k: the largest step of x'' + l_c x' + l_k x = 0 under the leapfrog
+double leapfrog_root(double l_k, double l_c) { return (std::sqrt(l_c * l_c + 4.0 * l_k) - l_c) / l_k; }
+
+TEST(BiaxialTimeSteps, TheDefaultSceneKeepsItsStepsAndNamesTheirKeys) {
+  const Scene sc;
+  const TimeSteps t = time_steps(sc, sc.specimen.radii);
+  const double r = 0.004, m = disc_mass(r, 2600.0), inertia = 0.5 * m * r * r;
+  // the compression: the 4 mm disc's rotation with its rolling spring and dashpot (1.4802e-5 s,
+  // test_integrate), set by the rolling dashpot eta_r; the preparation's: its translation (2.3134e-5 s)
+  EXPECT_EQ(t.critical, critical_time_step(specimen_law(sc), m, inertia, r, true, 4));
+  EXPECT_EQ(t.limit.key, "contact.eta_r");
+  EXPECT_NEAR(t.critical, 1.4802e-5, 0.0001e-5);
+  Particles probe;
+  for (double ri : sc.specimen.radii) probe.add(0, 0, ri, 2600.0);
+  EXPECT_EQ(t.preparation_critical, preparation_critical_dt(sc, probe));  // the membranes do not limit it
+  EXPECT_EQ(t.preparation_limit.key, "contact.kn");
+  EXPECT_EQ(t.preparation, 0.85 * t.preparation_critical);  // 1.97e-5 s < 2 time.dt
+  EXPECT_NEAR(t.preparation, 1.966e-5, 0.001e-5);
+}
+
+// membrane.k_link = 1e10 N/m: a chain disc (8 mm, 2600 kg/m^3) between two links, with four
+// frictionless contacts with the specimen: l_k = (4 k + 8 k_n)/m, l_c = (4 c_link + 8 c_n)/m with
+// c = 2 zeta sqrt((m/2) k): 6.58e-6 s, below time.dt; the preparation's step follows it.
+TEST(BiaxialTimeSteps, StiffMembraneLinksSetTheCriticalStep) {
+  const Scene sc = parse_scene("", "t", {"membrane.k_link=1e10"});
+  const TimeSteps t = time_steps(sc, sc.specimen.radii);
+  const double m = disc_mass(0.008, 2600.0), k = 1e10, kn = 1e8;
+  const double c_link = 2 * 0.05 * std::sqrt(0.5 * m * k), cn = 2 * 0.05 * std::sqrt(0.5 * m * kn);
+  const double expected = leapfrog_root((4 * k + 8 * kn) / m, (4 * c_link + 8 * cn) / m);
+  EXPECT_NEAR(t.critical, expected, 1e-12 * expected);
+  EXPECT_NEAR(t.critical, 6.58e-6, 0.01e-6);
+  EXPECT_LT(t.critical, std::sqrt(m / k));  // below the undamped links' own bound
+  EXPECT_EQ(t.limit.key, "membrane.k_link");
+  EXPECT_EQ(t.preparation_limit.key, "membrane.k_link");
+  EXPECT_NEAR(t.preparation_critical, expected, 1e-12 * expected);  // the consolidation has the links too
+  EXPECT_EQ(t.preparation, 0.85 * t.preparation_critical);
+  Particles discs;  // generate() sets its step from the specimen's discs: the links still count
+  for (double ri : sc.specimen.radii) discs.add(0, 0, ri, 2600.0);
+  EXPECT_EQ(preparation_dt(sc, discs), t.preparation);
+  // light chain discs against the specimen's k_n: the key is their size
+  const TimeSteps light = time_steps(parse_scene("", "t", {"membrane.density=10"}), sc.specimen.radii);
+  EXPECT_EQ(light.limit.key, "membrane.radius");
+}
+
+// wall.alpha gives the platen contacts a rolling spring and dashpot (contact.kr, contact.eta_r) that
+// the discs' contacts lack when contact.alpha = 0: a disc at a platen, 3 disc contacts and the
+// platen, rotates with l_k = (6 k_s r^2 + k_r + k_s r^2)/I, l_c = (6 c_s r^2 + eta_r + c_sw r^2)/I
+// (c_s = 2 zeta sqrt((m/2) k_s), c_sw = 2 zeta sqrt(m k_s)).
+TEST(BiaxialTimeSteps, PlatenRollingResistanceCountsWhereTheDiscsHaveNone) {
+  const std::vector<std::string> stiff = {"contact.alpha=0", "contact.kr=1e5"};
+  std::vector<std::string> with_wall = stiff;
+  with_wall.push_back("wall.alpha=1");
+  const Scene sc = parse_scene("", "t", with_wall);
+  const TimeSteps t = time_steps(sc, sc.specimen.radii);
+  const double r = 0.004, m = disc_mass(r, 2600.0), inertia = 0.5 * m * r * r, ks = 1e7, kr = 1e5, eta = 0.01;
+  const double cs = 2 * 0.05 * std::sqrt(0.5 * m * ks), csw = 2 * 0.05 * std::sqrt(m * ks);
+  const double expected = leapfrog_root((6 * ks * r * r + kr + ks * r * r) / inertia,
+                                        (6 * cs * r * r + eta + csw * r * r) / inertia);
+  EXPECT_NEAR(t.critical, expected, 1e-12 * expected);
+  EXPECT_LT(t.critical, sc.time.dt);
+  EXPECT_EQ(t.limit.key, "wall.alpha");
+  // without the platens' rolling resistance kr acts nowhere: the discs' own bound, above time.dt
+  const TimeSteps free = time_steps(parse_scene("", "t", stiff), sc.specimen.radii);
+  EXPECT_GT(free.critical, sc.time.dt);
+  EXPECT_NE(free.limit.key, "wall.alpha");
+  // the preparation's platens never roll: its step is the same
+  EXPECT_EQ(t.preparation_critical, free.preparation_critical);
+}
 
 TEST(BiaxialMembranes, ChainsReplaceTheSideWallsFromPlatenToPlaten) {
   System sys = scene_system(Scene{});
