@@ -173,11 +173,40 @@ void check_time_steps(const Scene& sc, const ParticleFile* file, std::ostream& i
     throw InputError(step_error(t.preparation_limit, "preparation's ", "preparation.dt", t.preparation));
 }
 
+/// A generated specimen whose frame is far looser than the discs can fill: a warning with the cycles
+/// its compaction's walls need to reach the discs, or (more than preparation.max_cycles) a refusal.
+void check_frame(const Scene& sc, std::ostream& warn) {
+  if (!sc.specimen.file.empty() || sc.specimen.boundaries != "biaxial") return;
+  Particles probe;
+  for (double r : sc.specimen.radii) probe.add(0, 0, r, sc.specimen.density);
+  const CompactionEstimate e = estimate_compaction(sc, preparation_dt(sc, probe));
+  const std::string what = format(
+      "%lld discs fill %.3g of the %.4g m x %.4g m frame they are generated in (specimen.width = %g m, "
+      "specimen.height = %g m, preparation.frame_solid_fraction = %g); the compaction's walls, at "
+      "preparation.max_wall_speed = %g m/s, need at least %.0f cycles to close them by %.3g m onto a %.3g m x "
+      "%.3g m specimen (aspect ratio %.3g, the frame's %.3g)",
+      static_cast<long long>(sc.specimen.count), e.solid_fraction, e.width, e.height, sc.specimen.width,
+      sc.specimen.height, sc.preparation.frame_solid_fraction, sc.preparation.max_wall_speed, e.cycles, e.travel,
+      e.packed_width, e.packed_height, e.packed_height / e.packed_width, e.height / e.width);
+  if (e.cycles >= static_cast<double>(sc.preparation.max_cycles))
+    throw InputError("specimen.width, specimen.height: the frame is too large for specimen.count: " + what +
+                     ", more than preparation.max_cycles = " + std::to_string(sc.preparation.max_cycles) +
+                     "; leave the frame out (it then scales with the count), or set "
+                     "preparation.frame_solid_fraction (the default 0.835 generates the discs in the frame shrunk "
+                     "to that density)");
+  if (e.solid_fraction < 0.5 * e.packed_solid_fraction)
+    warn << "mdem: warning: a loose cloud: " << what << "; preparation.max_cycles = "
+         << sc.preparation.max_cycles << (e.cycles > 0.5 * static_cast<double>(sc.preparation.max_cycles)
+                                               ? " may not be enough for the compaction to converge"
+                                               : "")
+         << '\n';
+}
+
 /// Everything that can be checked of a scene and its particle file before a run: the time steps
-/// against every critical one (printed on `info`; `warn`: for the checks to come).
+/// against every critical one (printed on `info`), the frame against the count (a warning on `warn`).
 void check_scene_input(const Scene& sc, const ParticleFile* file, std::ostream& info, std::ostream& warn) {
   check_time_steps(sc, file, info);
-  (void)warn;
+  check_frame(sc, warn);
 }
 
 /// reference.json: what kind of specimen the reference assembly is (describe_reference) and how it

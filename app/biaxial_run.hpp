@@ -41,7 +41,8 @@ int run_scene(const Scene& scene, const RunOptions& opt);
 
 /// What `mdem check` and every run check of a scene before anything is written: the boundaries
 /// against the particle file, the file itself, every time step against its critical one (printed on
-/// `info`, with the key that sets it). Throws InputError.
+/// `info`, with the key that sets it), the generation frame against the count (a loose cloud: a
+/// warning on `warn` with the compaction's expected cycles). Throws InputError.
 void check_scene(const Scene& scene, std::ostream& info, std::ostream& warn);
 
 /// hash_hex of the bytes of the scene's particle file ("" for a generated specimen): part of its

@@ -85,7 +85,7 @@ int main(int argc, char** argv) {
       if (s.specimen.boundaries == "biaxial")
         std::cout << "# reference assembly: " << mdem::reference_cache_name(s, mdem::particle_file_hash(s))
                   << " (in run.cache, or .mdem-cache beside the run folder)\n";
-      // the time steps against every critical one (as a run's)
+      // the time steps against every critical one and the frame against the count (as a run's)
       mdem::check_scene(s, std::cerr, std::cerr);
       std::cout << mdem::to_toml(s);
       std::cerr << check_file << ": valid scene\n";

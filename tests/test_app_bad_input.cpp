@@ -83,7 +83,7 @@ const std::vector<Case>& cases() {
       {"p0 = 0", "[loading]\nconfining_pressure = 0\n", {}, "", 2, {"loading.confining_pressure: must be > 0"}},
       {"p0 < 0", "[loading]\nconfining_pressure = -1.32e5\n", {}, "", 2, {"loading.confining_pressure: must be > 0"}},
       {"alpha < 0", "[contact]\nalpha = -1\n", {}, "", 2, {"s.toml:2:", "contact.alpha: must be >= 0, got -1"}},
-      {"count that cannot fit the frame", "[specimen]\ncount = 100000\n", {}, "", 2,
+      {"count that cannot fit the frame", "[specimen]\ncount = 100000\nwidth = 0.85\nheight = 1.85\n", {}, "", 2,
        {"s.toml:2:", "specimen.count", "solid fraction", "must be < 0.9"}},
       {"NaN", "[contact]\nkn = nan\n", {}, "", 2, {"s.toml:2:", "contact.kn: must be finite, got nan"}},
       {"infinity", "[time]\ndt = inf\n", {}, "", 2, {"s.toml:2:", "time.dt: must be finite, got inf"}},
@@ -106,6 +106,12 @@ const std::vector<Case>& cases() {
        "", 2, {"wall.alpha = 1 (the rolling spring contact.kr = 100000", "makes the critical step 6.2e-06 s < time.dt"}},
       {"preparation.dt above its critical step", "[preparation]\ndt = 3e-5\n", {}, "", 2,
        {"contact.kn = 1e+08 N/m makes the preparation's critical step 2.3e-05 s < preparation.dt = 3e-05 s"}},
+      // a frame far too large for its discs (generated as given): the compaction's walls could not
+      // reach them within preparation.max_cycles
+      {"frame the count cannot fill", "[specimen]\ncount = 400\nwidth = 0.85\nheight = 1.85\n"
+       "[preparation]\nframe_solid_fraction = 0.0\n", {}, "", 2,
+       {"specimen.width, specimen.height: the frame is too large for specimen.count", "400 discs",
+        "413327 cycles", "preparation.max_cycles = 400000"}},
       {"output.checkpoint_every < 0", "[output]\ncheckpoint_every = -1\n", {}, "", 2,
        {"s.toml:2:", "output.checkpoint_every: must be >= 0, got -1"}},
       {"stages beyond the final strain", "[output]\nstages = [0.0, 0.1]\n", {}, "", 2, {"output.stages"}},
@@ -201,8 +207,10 @@ TEST(BadInput, EachCaseExitsWithItsCodeNamesTheCulpritAndWritesNothing) {
 }
 
 // mdem check runs the checks a run does before it starts: the time steps against every critical
-// step (the default scene's ratio printed, a too-stiff membrane refused with its key, exit code 2).
-TEST(BadInput, CheckRefusesWhatARunRefuses) {
+// step (the default scene's ratio printed, a too-stiff membrane refused with its key, exit code 2),
+// the frame against the count (a loose cloud: a warning with the compaction's cycles; a frame the
+// count cannot fill: refused). A run prints the same warning.
+TEST(BadInput, CheckRefusesWhatARunRefusesAndWarnsOfALooseCloud) {
   const fs::path dir = fresh_dir("bad_check");
   const Result ok = run_mdem({"check", ""}, dir);
   EXPECT_EQ(ok.code, 0) << ok.err;
@@ -217,6 +225,32 @@ TEST(BadInput, CheckRefusesWhatARunRefuses) {
                                 "wall.alpha=1"}, dir);
   EXPECT_EQ(wall.code, 2);
   EXPECT_NE(wall.err.find("mdem: error: wall.alpha = 1"), std::string::npos) << wall.err;
+  // 800 discs in the paper's frame as given: 0.041 of it; the walls travel 0.778 m, at least
+  // 395619 cycles of the 400000 (the compaction measured at main 553ac83: no equilibrium in them)
+  const std::vector<std::string> loose = {"check", "", "--set", "specimen.count=800", "--set", "specimen.width=0.85",
+                                          "--set", "specimen.height=1.85", "--set",
+                                          "preparation.frame_solid_fraction=0"};
+  const Result cloud = run_mdem(loose, dir);
+  EXPECT_EQ(cloud.code, 0) << cloud.err;
+  EXPECT_NE(cloud.err.find("mdem: warning: a loose cloud: 800 discs fill 0.041 of the 0.85 m x 1.85 m frame"),
+            std::string::npos) << cloud.err;
+  EXPECT_NE(cloud.err.find("need at least 395619 cycles"), std::string::npos) << cloud.err;
+  EXPECT_NE(cloud.err.find("may not be enough"), std::string::npos) << cloud.err;
+  std::vector<std::string> none = loose;
+  none[3] = "specimen.count=400";
+  const Result refused = run_mdem(none, dir);
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find("mdem: error: specimen.width, specimen.height: the frame is too large"),
+            std::string::npos) << refused.err;
+  // a run warns too: 60 discs at a solid fraction of 0.3 (the walls travel 0.047 m, 23690 cycles)
+  const Result run = run_mdem({"run", "--out", (dir / "out").string(), "--set", "specimen.count=60", "--set",
+                               "specimen.width=0.09", "--set", "specimen.height=0.18", "--set",
+                               "preparation.frame_solid_fraction=0", "--set", "loading.cycles=200", "--set",
+                               "analysis.enabled=false", "--set", "output.stages=[0.0]", "--set",
+                               "run.cache=\"" + (dir / "cache").string() + "\"", "--quiet"}, dir);
+  EXPECT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.err.find("mdem: warning: a loose cloud: 60 discs fill 0.299 of the 0.09 m x 0.18 m frame"),
+            std::string::npos) << run.err;
   fs::remove_all(dir);
 }
 

@@ -115,6 +115,33 @@ TEST(BiaxialSpecimen, FileDiscsStartAtTheOriginWithTheirVelocities) {
   EXPECT_EQ(sys.particles.omega[0], 3.0);
 }
 
+// The compaction's walls have nothing to push until they reach the discs: for the paper's frame
+// (generated at the packed density) no travel; for 800 discs in the paper's frame as given
+// (frame_solid_fraction = 0) both wall pairs close by d with (0.85 - d)(1.85 - d) = A / 0.835, at
+// 2 x 0.05 m/s. (Measured at main 553ac83: no equilibrium in 400000 cycles, the walls at
+// 0.0716 m x 1.1221 m.)
+TEST(BiaxialSpecimen, TheCompactionEstimateClosesTheFrameOntoThePackedDiscs) {
+  const double dt = 2e-5;
+  const CompactionEstimate paper = estimate_compaction(Scene{}, dt);
+  EXPECT_NEAR(paper.travel, 0.0, 1e-9);
+  EXPECT_NEAR(paper.cycles, 0.0, 1e-2);
+  EXPECT_NEAR(paper.solid_fraction, 0.835, 1e-12);
+
+  const Scene loose = parse_scene("", "t", {"specimen.count=800", "specimen.width=0.85", "specimen.height=1.85",
+                                            "preparation.frame_solid_fraction=0"});
+  const CompactionEstimate e = estimate_compaction(loose, dt);
+  const double area = 800.0 * pi * (16e-6 + 25e-6 + 36e-6) / 3.0;  // the discs' expected area
+  EXPECT_NEAR(e.solid_fraction, area / (0.85 * 1.85), 1e-12);
+  EXPECT_NEAR((0.85 - e.travel) * (1.85 - e.travel), area / 0.835, 1e-12);
+  EXPECT_NEAR(e.packed_width, 0.85 - e.travel, 1e-15);
+  EXPECT_NEAR(e.cycles, e.travel / (2 * 0.05 * dt), 1e-6);
+  EXPECT_NEAR(e.packed_width, 0.0716, 0.002);  // the measured compaction
+  EXPECT_GT(e.cycles, 350000.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// the membranes and the pair classes
+
 // ---------------------------------------------------------------------------------------------
 // the critical time steps of a scene: every stiffness it has
 

@@ -423,13 +423,14 @@ TEST(Scene, SolidFractionMustFitTheFrame) {
   EXPECT_NEAR(solid_fraction(Scene{}), expected, 1e-12);
   EXPECT_NEAR(solid_fraction(Scene{}), 0.8122, 1e-4);
 
-  const SceneError e = error_of("[specimen]\ncount = 17600\n");  // phi = 0.9025
+  // (the frame given: without it, it would scale with the count)
+  const SceneError e = error_of("[specimen]\ncount = 17600\nwidth = 0.85\nheight = 1.85\n");  // phi = 0.9025
   EXPECT_EQ(e.key(), "specimen.count");
   EXPECT_EQ(e.line(), 2);
   EXPECT_NE(msg(e).find("solid fraction of 0.9025"), std::string::npos) << msg(e);
   EXPECT_NE(msg(e).find("0.85 m x 1.85 m"), std::string::npos) << msg(e);
   EXPECT_NE(msg(e).find("< 0.9"), std::string::npos) << msg(e);
-  EXPECT_NO_THROW(parse_scene("[specimen]\ncount = 17500\n", "ok.toml"));  // phi = 0.8974
+  EXPECT_NO_THROW(parse_scene("[specimen]\ncount = 17500\nwidth = 0.85\nheight = 1.85\n", "ok.toml"));  // 0.8974
   // A frame too small for the discs, unequal numbers counted by their fractions.
   EXPECT_EQ(error_of("", {"specimen.width=0.75"}).key(), "specimen.count");  // phi = 0.9206
   EXPECT_NO_THROW(parse_scene("", "ok.toml", {"specimen.width=0.78"}));      // phi = 0.885
@@ -439,6 +440,35 @@ TEST(Scene, SolidFractionMustFitTheFrame) {
   EXPECT_NO_THROW(parse_scene("", "ok.toml", {"specimen.count=100000", "specimen.file=discs.csv"}));
   EXPECT_NO_THROW(
       parse_scene("", "ok.toml", {"specimen.file=discs.csv", "specimen.boundaries=none"}));
+}
+
+// specimen.count without the frame: the paper's frame scaled by sqrt(count / 15840) (equal numbers
+// of the same radii: the discs' area is proportional to the count), so 800 discs have the paper's
+// aspect ratio 1.85/0.85 and its solid fraction 0.8122; a frame given (either side), or a particle
+// file, is kept; 15840 discs get the paper's frame exactly (the default scene is unchanged).
+TEST(Scene, TheFrameScalesWithTheCountWhenNotGiven) {
+  const Scene s = parse_scene("", "t", {"specimen.count=800"});
+  EXPECT_NEAR(s.specimen.width, 0.85 * std::sqrt(800.0 / 15840.0), 1e-15);
+  EXPECT_NEAR(s.specimen.height, 1.85 * std::sqrt(800.0 / 15840.0), 1e-15);
+  EXPECT_NEAR(s.specimen.height / s.specimen.width, 1.85 / 0.85, 1e-14);
+  const double mean_r2 = (0.004 * 0.004 + 0.005 * 0.005 + 0.006 * 0.006) / 3.0;
+  EXPECT_NEAR(solid_fraction(s), 15840 * std::numbers::pi * mean_r2 / (0.85 * 1.85), 1e-12);
+  // the same from a file, and with other radii: the area, not the count, scales the frame
+  EXPECT_EQ(parse_scene("[specimen]\ncount = 800\n", "t.toml").specimen, s.specimen);
+  const Scene big = parse_scene("", "t", {"specimen.count=800", "specimen.radii=[0.008, 0.010, 0.012]"});
+  EXPECT_NEAR(big.specimen.width, 2.0 * s.specimen.width, 1e-15);
+  EXPECT_NEAR(solid_fraction(big), solid_fraction(Scene{}), 1e-12);
+  // 63360 discs, refused in the paper's frame (solid fraction 3.25), fit their own
+  EXPECT_NEAR(parse_scene("", "t", {"specimen.count=63360"}).specimen.width, 1.7, 1e-14);
+  // the paper's count: the paper's frame, bit for bit
+  EXPECT_EQ(parse_scene("", "t", {"specimen.count=15840"}), Scene{});
+  // a frame given is kept, one side is enough
+  EXPECT_EQ(parse_scene("", "t", {"specimen.count=800", "specimen.width=0.3"}).specimen.height, 1.85);
+  EXPECT_EQ(parse_scene("[specimen]\nheight = 0.5\n", "t.toml", {"specimen.count=800"}).specimen.width, 0.85);
+  // a particle file brings its own discs: nothing to scale
+  EXPECT_EQ(parse_scene("", "t", {"specimen.count=800", "specimen.file=d.csv"}).specimen.width, 0.85);
+  // the effective scene holds the scaled frame, so that it reads back the same (scene.toml, --resume)
+  EXPECT_EQ(parse_scene(to_toml(s), "scene.toml"), s);
 }
 
 TEST(Scene, OverridesApplyAfterTheFileInOrder) {

@@ -95,6 +95,25 @@ SpecimenSpec specimen_spec(const Scene& sc) {
   return s;
 }
 
+CompactionEstimate estimate_compaction(const Scene& sc, double dt) {
+  const SpecimenSpec spec = specimen_spec(sc);
+  CompactionEstimate e;
+  e.width = spec.width;
+  e.height = spec.height;
+  const double disc_area = solid_fraction(sc) * sc.specimen.width * sc.specimen.height;
+  e.solid_fraction = disc_area / (e.width * e.height);
+  e.packed_solid_fraction = std::max(Scene{}.preparation.frame_solid_fraction, e.solid_fraction);
+  // (W - d)(H - d) = A / phi_packed, the smaller root
+  const double packed_area = disc_area / e.packed_solid_fraction;
+  const double sum = e.width + e.height;
+  const double disc = std::max(0.0, sum * sum - 4.0 * (e.width * e.height - packed_area));
+  e.travel = std::max(0.0, 0.5 * (sum - std::sqrt(disc)));
+  e.packed_width = e.width - e.travel;
+  e.packed_height = e.height - e.travel;
+  e.cycles = e.travel / (2.0 * sc.preparation.max_wall_speed * dt);
+  return e;
+}
+
 std::pair<double, double> add_discs(System& sys, const DiscSet& d, double density) {
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
   for (std::size_t k = 0; k < d.x.size(); ++k) {

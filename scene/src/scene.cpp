@@ -646,6 +646,22 @@ void validate(const Scene& s) {
                                std::to_string(s.analysis.bands));
 }
 
+namespace {
+// The paper's frame (the table's default width and height) scaled by sqrt(A/A0), A the expected
+// area of the scene's discs and A0 that of the default scene's: the same solid fraction and aspect
+// ratio. Radii and fractions that validate() will refuse leave the frame alone.
+void scale_frame_to_count(Scene& s) {
+  const auto& sp = s.specimen;
+  if (sp.radii.empty() || sp.fractions.size() != sp.radii.size()) return;
+  const Scene paper;
+  const double ratio = solid_fraction(s) / solid_fraction(paper);  // both in the paper's frame here
+  if (!(ratio > 0.0) || !std::isfinite(ratio)) return;
+  const double k = std::sqrt(ratio);
+  s.specimen.width = paper.specimen.width * k;
+  s.specimen.height = paper.specimen.height * k;
+}
+}  // namespace
+
 Scene parse_scene(const std::string& toml_text, const std::string& source_name,
                   const std::vector<std::string>& overrides) {
   Scene s;
@@ -666,6 +682,12 @@ Scene parse_scene(const std::string& toml_text, const std::string& source_name,
   // Radii given without fractions: equal numbers of each (spec, Table 1).
   if (origins.contains("specimen.radii") && !origins.contains("specimen.fractions"))
     s.specimen.fractions.assign(s.specimen.radii.size(), 1.0);
+  // specimen.count given without the frame: the frame is the paper's scaled with the discs' area,
+  // so that they fill it as the paper's 15840 discs fill 0.85 m x 1.85 m (the same solid fraction,
+  // the same aspect ratio); a frame given, or a particle file, keeps it as it is
+  if (origins.contains("specimen.count") && !origins.contains("specimen.width") &&
+      !origins.contains("specimen.height") && s.specimen.file.empty())
+    scale_frame_to_count(s);
   try {
     validate(s);
   } catch (const SceneError& e) {

@@ -39,8 +39,10 @@
     "relative numbers of each radius (same length as radii; radii given alone: equal numbers)")        \
   X(specimen, density, double, 2600.0, "kg/m^3", positive(), "disc density")                           \
   X(specimen, seed, std::int64_t, 1, "-", any(), "generation seed (same seed, same specimen)")         \
-  X(specimen, width, double, 0.85, "m", positive(), "loading frame width")                              \
-  X(specimen, height, double, 1.85, "m", positive(), "loading frame height")                            \
+  X(specimen, width, double, 0.85, "m", positive(),                                                    \
+    "loading frame width (neither it nor height given, specimen.count given: 0.85 m scaled with the "   \
+    "discs' area, keeping the paper's solid fraction and aspect ratio; docs/model.md)")                 \
+  X(specimen, height, double, 1.85, "m", positive(), "loading frame height (scaled as width)")           \
   X(specimen, file, std::string, "", "", any(), "CSV x,y,r[,vx,vy,omega] in SI units; \"\": generate") \
   X(specimen, boundaries, std::string, "biaxial", "", one_of("biaxial|box|none"),                      \
     "platens and membranes (the generated specimen), a rigid box around a file's discs, or nothing")

@@ -59,6 +59,26 @@ DiscSet random_discs(const SpecimenSpec& s);
 /// already as dense is kept.
 SpecimenSpec specimen_spec(const Scene& sc);
 
+/// What the compaction of a generated specimen has to do before it can end. Its rigid walls close
+/// the generation frame (specimen_spec), each pair at up to twice preparation.max_wall_speed, and
+/// until they touch the discs nothing holds them back: both pairs close by the same distance until
+/// the discs fill the frame as densely as a compacted specimen does (the default generation
+/// density, Scene{}.preparation.frame_solid_fraction = 0.835, which is where a frictionless
+/// compaction to p0 ends: 0.83-0.84). The cycles of that travel are a lower bound of the
+/// compaction's: 0 for the paper's frame, 395k for 800 discs in it with frame_solid_fraction = 0
+/// (measured: no equilibrium in 400k cycles, the walls stopped at 0.0716 m x 1.122 m, the
+/// estimate 0.0725 m x 1.07 m).
+struct CompactionEstimate {
+  double width = 0.0, height = 0.0;                // m, the generation frame
+  double solid_fraction = 0.0;                     // -, of the full-size discs in it
+  double packed_solid_fraction = 0.0;              // -, where the walls meet the packed discs
+  double packed_width = 0.0, packed_height = 0.0;  // m, the frame there
+  double travel = 0.0;                             // m, how far each pair closes (both ends)
+  double cycles = 0.0;                             // -, at the servo's top speed
+};
+/// For the scene's generated specimen at the preparation's time step dt (s).
+CompactionEstimate estimate_compaction(const Scene& sc, double dt);
+
 /// Adds the discs d (a particle file's) at their velocities, shifted so that their bounding box
 /// starts at (0, 0); returns the box's width and height (m).
 std::pair<double, double> add_discs(System& sys, const DiscSet& d, double density);
