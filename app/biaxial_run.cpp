@@ -254,13 +254,15 @@ LoopState start_compression(System& sys, const Scene& sc, const RunOptions& opt,
   const fs::path cached = cache_dir / reference_cache_name(sc, file_hash);
   bool from_cache = false;
   if (bounds != "biaxial") {
-    const auto [w, h] = add_discs(sys, *file, sc.specimen.density);
+    const Box b = add_discs(sys, *file, sc.specimen.density);  // at the file's coordinates
     if (bounds == "box") {
       ContactParams wl = platen_law(sc);
-      sys.walls = frame_walls(w, h, wl, wl);
+      sys.walls = frame_walls(b.x0, b.y0, b.x1, b.y1, wl, wl);
     }
-    folder.log(format("specimen: %zu discs from %s, %s", file->x.size(), sc.specimen.file.c_str(),
-                      bounds == "box" ? format("in a rigid box %.4f m x %.4f m", w, h).c_str() : "no boundaries"));
+    folder.log(format("specimen: %zu discs from %s at their coordinates, %s", file->x.size(), sc.specimen.file.c_str(),
+                      bounds == "box" ? format("in a rigid box [%.6g, %.6g] m x [%.6g, %.6g] m (their bounding box)",
+                                               b.x0, b.x1, b.y0, b.y1).c_str()
+                                      : "no boundaries"));
   } else if (fs::exists(cached)) {
     try {
       load_state(cached, sys);

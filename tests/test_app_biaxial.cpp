@@ -24,6 +24,9 @@
 #include "particle_file.hpp"
 #include "output.hpp"
 #include "mdem/viz/state_io.hpp"
+#include "mdem/viz/vtu.hpp"
+#include "mdem/biaxial/platens.hpp"
+#include "mdem/format.hpp"
 
 #include <toml++/toml.h>
 
@@ -292,6 +295,71 @@ TEST(BiaxialRun, ParticleFileInARigidBoxIsCompressed) {
   EXPECT_NEAR(h.at(h.size() - 1, "eps11"), 0.01, 1e-9);  // eps11 reached
   EXPECT_GT(h.at(h.size() - 1, "sigma11"), 1e4);         // the platens load the specimen: sigma11 > 0
   EXPECT_TRUE(fs::exists(opt.out / "particles_0001.vtu"));
+  fs::remove_all(dir);
+}
+
+// A particle file's discs keep the file's coordinates (here far from the origin, below y = 0):
+// reference.state and the first snapshot's VTU hold them bit for bit, the rigid box stands around
+// their bounding box, and after the compression (1 % of 0.16 m) final.state has every disc within
+// 2 mm of its place in the file and the side walls where the file's box put them.
+TEST(BiaxialRun, ParticleFileDiscsKeepTheirCoordinates) {
+  const fs::path dir = fresh_dir("file_coords");
+  std::string csv = "x,y,r\n";
+  std::vector<double> fx, fy;
+  for (int j = 0; j < 16; ++j)
+    for (int i = 0; i < 10; ++i) {
+      fx.push_back(10.0 + 0.005 + 0.01 * i + (j % 2) * 1e-4);
+      fy.push_back(-3.0 + 0.005 + 0.01 * j);
+      csv += shortest(fx.back()) + "," + shortest(fy.back()) + ",0.005\n";
+    }
+  const auto f = write_file(dir, "lattice.csv", csv);
+  const ParticleFile pf = read_particle_file(f);
+  ASSERT_EQ(pf.x.size(), fx.size());
+  ASSERT_EQ(pf.x[17], fx[17]);  // the file's text reads back to the same doubles
+  const Scene sc = load_scene("", {"specimen.file=\"" + f.string() + "\"", "specimen.boundaries=\"box\"",
+                                   "loading.cycles=4000", "loading.axial_strain=0.01",
+                                   "output.stages=[0.0, 0.01]", "output.record_every=500"});
+  RunOptions opt;
+  opt.out = dir / "out";
+  opt.progress = 0;
+  opt.scene_text = to_toml(sc);
+  ASSERT_EQ(run_scene(sc, opt), 0);
+
+  System ref;
+  load_state(opt.out / "reference.state", ref);
+  ASSERT_EQ(ref.particles.size(), fx.size());
+  for (std::uint32_t id = 0; id < fx.size(); ++id) {
+    const std::uint32_t k = ref.particles.index_of[id];
+    EXPECT_EQ(ref.particles.x[k], fx[id]) << id;
+    EXPECT_EQ(ref.particles.y[k], fy[id]) << id;
+  }
+  const double x0 = 10.0, x1 = 10.1 + 1e-4, y0 = -3.0, y1 = -3.0 + 0.16;
+  ASSERT_EQ(ref.walls.size(), 4u);
+  EXPECT_NEAR(ref.walls[wall_left].wall.px, x0, 1e-12);
+  EXPECT_NEAR(ref.walls[wall_right].wall.px, x1, 1e-12);
+  EXPECT_NEAR(ref.walls[wall_bottom].wall.py, y0, 1e-12);
+  EXPECT_NEAR(ref.walls[wall_top].wall.py, y1, 1e-12);
+
+  const viz::VtuSummary vtu = viz::read_vtu_summary(opt.out / "particles_0000.vtu");
+  const viz::ArraySummary* ids = viz::VtuSummary::find(vtu.point_data, "id");
+  ASSERT_NE(ids, nullptr);
+  ASSERT_EQ(vtu.points, fx.size());
+  for (std::size_t q = 0; q < vtu.points; ++q) {
+    const auto id = static_cast<std::size_t>(ids->ints.at(q));
+    EXPECT_EQ(vtu.xyz[3 * q], fx.at(id)) << id;
+    EXPECT_EQ(vtu.xyz[3 * q + 1], fy.at(id)) << id;
+  }
+
+  System fin;
+  load_state(opt.out / "final.state", fin);
+  for (std::uint32_t id = 0; id < fx.size(); ++id) {
+    const std::uint32_t k = fin.particles.index_of[id];
+    EXPECT_NEAR(fin.particles.x[k], fx[id], 2e-3) << id;
+    EXPECT_NEAR(fin.particles.y[k], fy[id], 2e-3) << id;
+  }
+  EXPECT_EQ(fin.walls[wall_left].wall.px, ref.walls[wall_left].wall.px);
+  EXPECT_EQ(fin.walls[wall_right].wall.px, ref.walls[wall_right].wall.px);
+  EXPECT_NE(slurp(opt.out / "log.txt").find("at their coordinates"), std::string::npos);
   fs::remove_all(dir);
 }
 

@@ -97,22 +97,37 @@ TEST(BiaxialSpecimen, TheFrameShrinksToTheSolidFractionAndKeepsItsAspect) {
   EXPECT_EQ(specimen_spec(loose).height, loose.specimen.height);
 }
 
-TEST(BiaxialSpecimen, FileDiscsStartAtTheOriginWithTheirVelocities) {
+// A particle file's discs stay where the file puts them (negative coordinates too), with their
+// velocities; the walls go around their bounding box.
+TEST(BiaxialSpecimen, FileDiscsKeepTheirCoordinatesAndVelocities) {
   System sys = scene_system(Scene{});
   DiscSet d;
-  d.x = {0.10, 0.13};
-  d.y = {0.20, 0.21};
+  d.x = {10.10, 10.13};
+  d.y = {-0.20, -0.21};
   d.r = {0.005, 0.004};
   d.vx = {1.0, -1.0};
   d.vy = {0.5, 0.0};
   d.omega = {3.0, 0.0};
-  const auto [w, h] = add_discs(sys, d, 2600.0);
-  EXPECT_DOUBLE_EQ(w, 0.134 - 0.095);
-  EXPECT_DOUBLE_EQ(h, 0.214 - 0.195);
-  EXPECT_EQ(sys.particles.x[0], 0.10 - (0.10 - 0.005));  // x - x_min, x_min = x - r of the first
-  EXPECT_EQ(sys.particles.y[1], 0.21 - (0.20 - 0.005));
-  EXPECT_EQ(sys.particles.vx[1], -1.0);
-  EXPECT_EQ(sys.particles.omega[0], 3.0);
+  const Box b = add_discs(sys, d, 2600.0);
+  EXPECT_EQ(b.x0, 10.10 - 0.005);
+  EXPECT_EQ(b.x1, 10.13 + 0.004);
+  EXPECT_EQ(b.y0, -0.21 - 0.004);
+  EXPECT_EQ(b.y1, -0.20 + 0.005);
+  for (std::uint32_t id = 0; id < 2; ++id) {
+    const std::uint32_t k = sys.particles.index_of[id];
+    EXPECT_EQ(sys.particles.x[k], d.x[id]);
+    EXPECT_EQ(sys.particles.y[k], d.y[id]);
+    EXPECT_EQ(sys.particles.vx[k], d.vx[id]);
+    EXPECT_EQ(sys.particles.omega[k], d.omega[id]);
+  }
+  const auto walls = frame_walls(b.x0, b.y0, b.x1, b.y1, table1_law(0.0), smooth_law(Scene{}));
+  // every disc inside, the two extreme ones touching their walls (gap 0 to rounding)
+  for (const WallSpec& w : walls)
+    for (std::size_t k = 0; k < 2; ++k) EXPECT_GE(w.wall.gap(d.x[k], d.y[k], d.r[k]), -1e-15);
+  EXPECT_NEAR(walls[wall_left].wall.gap(d.x[0], d.y[0], d.r[0]), 0.0, 1e-15);
+  EXPECT_NEAR(walls[wall_right].wall.gap(d.x[1], d.y[1], d.r[1]), 0.0, 1e-15);
+  EXPECT_NEAR(walls[wall_bottom].wall.gap(d.x[1], d.y[1], d.r[1]), 0.0, 1e-15);
+  EXPECT_NEAR(walls[wall_top].wall.gap(d.x[0], d.y[0], d.r[0]), 0.0, 1e-15);
 }
 
 // The compaction's walls have nothing to push until they reach the discs: for the paper's frame

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <tuple>
 
 #include "mdem/biaxial/failures.hpp"
 #include "mdem/biaxial/laws.hpp"
@@ -85,16 +84,16 @@ bool settle(System& sys, const Scene& sc, bool membranes, std::int64_t max_cycle
 
 void generate(System& sys, const Scene& sc, const DiscSet* given, RunObserver& obs) {
   DiscSet d;
-  double frame_w = sc.specimen.width, frame_h = sc.specimen.height;
+  Box frame;  // the generation frame [0, w] x [0, h], or a file's discs' bounding box
   if (given) {
-    std::tie(frame_w, frame_h) = add_discs(sys, *given, sc.specimen.density);
+    frame = add_discs(sys, *given, sc.specimen.density);
     d.r = given->r;
-    obs.log(format("specimen: %zu discs from %s, frame %.4f m x %.4f m (their bounding box)", d.r.size(),
-                   sc.specimen.file.c_str(), frame_w, frame_h));
+    obs.log(format("specimen: %zu discs from %s at their coordinates, frame [%.6g, %.6g] m x [%.6g, %.6g] m "
+                   "(their bounding box)",
+                   d.r.size(), sc.specimen.file.c_str(), frame.x0, frame.x1, frame.y0, frame.y1));
   } else {
     const SpecimenSpec spec = specimen_spec(sc);
-    frame_w = spec.width;
-    frame_h = spec.height;
+    frame = Box{0.0, 0.0, spec.width, spec.height};
     d = random_discs(spec);
     for (std::size_t k = 0; k < d.r.size(); ++k) sys.particles.add(d.x[k], d.y[k], d.r[k], sc.specimen.density);
   }
@@ -109,11 +108,11 @@ void generate(System& sys, const Scene& sc, const DiscSet* given, RunObserver& o
   sys.params.specimen = prep;
   sys.params.boundary = smooth_law(sc);
   sys.params.local_damping = sc.preparation.local_damping;
-  sys.walls = frame_walls(frame_w, frame_h, prep_platen, smooth_law(sc));
+  sys.walls = frame_walls(frame.x0, frame.y0, frame.x1, frame.y1, prep_platen, smooth_law(sc));
   if (!given)
     obs.log(format("generate: %zu discs placed at random in %.3f m x %.3f m at %.2f x their radii (seed %lld), "
                    "time step %.3g s",
-                   d.r.size(), frame_w, frame_h, sc.preparation.initial_scale,
+                   d.r.size(), frame.width(), frame.height(), sc.preparation.initial_scale,
                    static_cast<long long>(sc.specimen.seed), sys.params.dt));
 
   // radius growth in the rigid frame (walls fixed); a particle file's discs are taken as they are

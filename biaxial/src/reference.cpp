@@ -11,7 +11,9 @@ std::string reference_key(const Scene& s) {
   constexpr const char* preparation_version = "mdem reference assembly v5\n";
   // the values only (comments must not change the key), without the keys that do not shape the
   // assembly: neither their values nor their defaults enter it; of the loading only p0 does
-  return preparation_version +
+  // a particle file's discs keep their coordinates (before: shifted to start at the origin)
+  const char* file_discs = s.specimen.file.empty() ? "" : "file discs at their own coordinates\n";
+  return preparation_version + std::string(file_discs) +
          scene_values(s, {"tracers", "output", "run", "analysis", "loading", "contact.alpha",
                           "contact.moment_cohesion", "contact.rolling_lever", "contact.rolling_length",
                           "wall.alpha"}) +

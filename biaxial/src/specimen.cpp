@@ -114,23 +114,23 @@ CompactionEstimate estimate_compaction(const Scene& sc, double dt) {
   return e;
 }
 
-std::pair<double, double> add_discs(System& sys, const DiscSet& d, double density) {
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+Box add_discs(System& sys, const DiscSet& d, double density) {
+  Box b{1e300, 1e300, -1e300, -1e300};
   for (std::size_t k = 0; k < d.x.size(); ++k) {
-    x0 = std::min(x0, d.x[k] - d.r[k]);
-    x1 = std::max(x1, d.x[k] + d.r[k]);
-    y0 = std::min(y0, d.y[k] - d.r[k]);
-    y1 = std::max(y1, d.y[k] + d.r[k]);
+    b.x0 = std::min(b.x0, d.x[k] - d.r[k]);
+    b.x1 = std::max(b.x1, d.x[k] + d.r[k]);
+    b.y0 = std::min(b.y0, d.y[k] - d.r[k]);
+    b.y1 = std::max(b.y1, d.y[k] + d.r[k]);
   }
   const bool moving = d.vx.size() == d.x.size();
   for (std::size_t k = 0; k < d.x.size(); ++k) {
-    const std::uint32_t id = sys.particles.add(d.x[k] - x0, d.y[k] - y0, d.r[k], density);
+    const std::uint32_t id = sys.particles.add(d.x[k], d.y[k], d.r[k], density);
     if (!moving) continue;
     sys.particles.vx[id] = d.vx[k];
     sys.particles.vy[id] = d.vy[k];
     sys.particles.omega[id] = d.omega[k];
   }
-  return {x1 - x0, y1 - y0};
+  return b;
 }
 
 }  // namespace mdem

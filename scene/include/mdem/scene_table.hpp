@@ -43,7 +43,7 @@
     "loading frame width (neither it nor height given, specimen.count given: 0.85 m scaled with the "   \
     "discs' area, keeping the paper's solid fraction and aspect ratio; docs/model.md)")                 \
   X(specimen, height, double, 1.85, "m", positive(), "loading frame height (scaled as width)")           \
-  X(specimen, file, std::string, "", "", any(), "CSV x,y,r[,vx,vy,omega] in SI units; \"\": generate") \
+  X(specimen, file, std::string, "", "", any(), "CSV x,y,r[,vx,vy,omega] in SI units, the discs at its coordinates; \"\": generate") \
   X(specimen, boundaries, std::string, "biaxial", "", one_of("biaxial|box|none"),                      \
     "platens and membranes (the generated specimen), a rigid box around a file's discs, or nothing")
 

@@ -79,8 +79,15 @@ struct CompactionEstimate {
 /// For the scene's generated specimen at the preparation's time step dt (s).
 CompactionEstimate estimate_compaction(const Scene& sc, double dt);
 
-/// Adds the discs d (a particle file's) at their velocities, shifted so that their bounding box
-/// starts at (0, 0); returns the box's width and height (m).
-std::pair<double, double> add_discs(System& sys, const DiscSet& d, double density);
+/// A rectangle [x0, x1] x [y0, y1] (m).
+struct Box {
+  double x0 = 0.0, y0 = 0.0, x1 = 0.0, y1 = 0.0;  // m
+  [[nodiscard]] double width() const { return x1 - x0; }
+  [[nodiscard]] double height() const { return y1 - y0; }
+};
+
+/// Adds the discs d (a particle file's) at their coordinates and velocities, as the file gives
+/// them; returns their bounding box (m), around which the walls are placed.
+Box add_discs(System& sys, const DiscSet& d, double density);
 
 }  // namespace mdem
