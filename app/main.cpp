@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "analysis_run.hpp"
 #include "biaxial_run.hpp"
@@ -85,8 +86,11 @@ int main(int argc, char** argv) {
       if (s.specimen.boundaries == "biaxial")
         std::cout << "# reference assembly: " << mdem::reference_cache_name(s, mdem::particle_file_hash(s))
                   << " (in run.cache, or .mdem-cache beside the run folder)\n";
-      // the time steps against every critical one and the frame against the count (as a run's)
-      mdem::check_scene(s, std::cerr, std::cerr);
+      // the time steps against every critical one and the frame against the count (as a run's);
+      // the steps are printed once they pass, so that a refused scene gets its one error line
+      std::ostringstream steps;
+      mdem::check_scene(s, steps, std::cerr);
+      std::cerr << steps.str();
       std::cout << mdem::to_toml(s);
       std::cerr << check_file << ": valid scene\n";
       return 0;

@@ -219,8 +219,9 @@ TEST(BadInput, CheckRefusesWhatARunRefusesAndWarnsOfALooseCloud) {
   EXPECT_EQ(ok.err.find("warning"), std::string::npos) << ok.err;
   const Result stiff = run_mdem({"check", "", "--set", "membrane.k_link=1e10"}, dir);
   EXPECT_EQ(stiff.code, 2);
-  EXPECT_NE(stiff.err.find("mdem: error: membrane.k_link = 1e+10 N/m makes the critical step 6.6e-06 s < time.dt"),
-            std::string::npos) << stiff.err;
+  EXPECT_EQ(stiff.err.rfind("mdem: error: membrane.k_link = 1e+10 N/m makes the critical step 6.6e-06 s < time.dt", 0),
+            0u) << stiff.err;
+  EXPECT_EQ(std::count(stiff.err.begin(), stiff.err.end(), '\n'), 1) << stiff.err;  // the one line
   const Result wall = run_mdem({"check", "", "--set", "contact.alpha=0", "--set", "contact.kr=1e5", "--set",
                                 "wall.alpha=1"}, dir);
   EXPECT_EQ(wall.code, 2);
