@@ -61,7 +61,16 @@ StateMeta LoopState::to_meta() const {
           {"step", static_cast<double>(step)},
           {"holding", holding ? 1.0 : 0.0},
           {"hold_cycles", static_cast<double>(hold_cycles)},
-          {"holds_at_max", static_cast<double>(holds_at_max)}};
+          {"holds_at_max", static_cast<double>(holds_at_max)},
+          {"initial_kinetic_energy", initial.kinetic_energy},
+          {"initial_rotational_energy", initial.rotational_energy},
+          {"initial_contacts", static_cast<double>(initial.contacts)},
+          {"initial_coordination", initial.coordination},
+          {"initial_sliding_fraction", initial.sliding_fraction},
+          {"initial_rolling_slip_fraction", initial.rolling_slip_fraction},
+          {"initial_momentum_x", initial.momentum_x},
+          {"initial_momentum_y", initial.momentum_y},
+          {"initial_angular_momentum", initial.angular_momentum}};
 }
 
 LoopState LoopState::from_meta(const StateMeta& meta) {
@@ -99,29 +108,87 @@ LoopState LoopState::from_meta(const StateMeta& meta) {
   s.holding = get("holding") != 0.0;
   s.hold_cycles = count("hold_cycles");
   s.holds_at_max = count("holds_at_max");
+  s.initial.kinetic_energy = get("initial_kinetic_energy");
+  s.initial.rotational_energy = get("initial_rotational_energy");
+  s.initial.contacts = static_cast<std::size_t>(count("initial_contacts"));
+  s.initial.coordination = get("initial_coordination");
+  s.initial.sliding_fraction = get("initial_sliding_fraction");
+  s.initial.rolling_slip_fraction = get("initial_rolling_slip_fraction");
+  s.initial.momentum_x = get("initial_momentum_x");
+  s.initial.momentum_y = get("initial_momentum_y");
+  s.initial.angular_momentum = get("initial_angular_momentum");
   return s;
 }
 
 // ---------------------------------------------------------------------------------------------
 
-Checkpointer::Checkpointer(fs::path run_dir, std::int64_t every, std::string scene_text)
-    : dir_(std::move(run_dir)), every_(every), scene_(std::move(scene_text)) {}
+StateMeta preparation_meta(const PreparationState& s, double seconds) {
+  return {{"phase_cycle", static_cast<double>(s.cycle)},
+          {"phase_stable_checks", static_cast<double>(s.stable)},
+          {"servo_target", s.target},
+          {"preparation_seconds", seconds}};
+}
+
+PreparationState preparation_from_meta(const StateMeta& meta, int phase) {
+  auto get = [&](const char* key) {
+    const auto it = meta.find(key);
+    if (it == meta.end()) throw std::runtime_error(std::string("the checkpoint has no preparation variable ") + key);
+    return it->second;
+  };
+  auto count = [&](const char* key) {
+    const double v = get(key);
+    if (!(v >= 0 && v < 9.0e15 && v == std::floor(v)))
+      throw std::runtime_error(std::string("the checkpoint's preparation variable ") + key + " = " +
+                               format("%g", v) + " is not a count");
+    return static_cast<std::int64_t>(v);
+  };
+  PreparationState s;
+  s.phase = phase;
+  s.cycle = count("phase_cycle");
+  s.stable = count("phase_stable_checks");
+  s.target = get("servo_target");
+  return s;
+}
+
+Checkpointer::Checkpointer(fs::path run_dir, std::int64_t every, std::string scene_text, StateLabels labels)
+    : dir_(std::move(run_dir)), every_(every), scene_(std::move(scene_text)), labels_(std::move(labels)) {}
 
 void Checkpointer::save(const System& sys, const LoopState& ls) {
-  check_finite(sys, "compress", " (compression cycle " + std::to_string(ls.cycle) + ")" + kept());
-  StateLabels labels{{"scene", scene_},
-                     {"history", history_hash(dir_ / "history.csv", ls.history_bytes)}};
+  check_finite(sys, cycle_name_ == "cycle" ? "run" : "compress",
+               " (" + cycle_name_ + " " + std::to_string(ls.cycle) + ")" + kept());
+  StateLabels labels = labels_;
+  labels["scene"] = scene_;
+  labels["phase"] = "compress";
+  labels["history"] = history_hash(dir_ / "history.csv", ls.history_bytes);
   save_checkpoint(file(), sys, ls.to_meta(), labels);
   last_cycle_ = ls.cycle;
   if (const int sig = interrupt_signal())
     throw Interrupted(sig, std::string("interrupted by ") + (sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal") +
-                               " after compression cycle " + std::to_string(ls.cycle) + ": checkpoint written to " +
+                               " after " + cycle_name_ + " " + std::to_string(ls.cycle) + ": checkpoint written to " +
                                file().string() + "; continue with: mdem run --resume " + dir_.string());
+}
+
+void Checkpointer::save_preparation(const System& sys, const PreparationState& s, double seconds,
+                                    const std::string& resume_command) {
+  const std::string phase = phase_name(s.phase);
+  const std::string where = format("preparation cycle %llu (%s, cycle %lld of the phase)",
+                                   static_cast<unsigned long long>(sys.cycle), phase.c_str(),
+                                   static_cast<long long>(s.cycle));
+  check_finite(sys, phase, " (" + where + ")");
+  StateLabels labels = labels_;
+  labels["scene"] = scene_;
+  labels["phase"] = phase;
+  save_checkpoint(file(), sys, preparation_meta(s, seconds), labels);
+  if (const int sig = interrupt_signal())
+    throw Interrupted(sig, std::string("interrupted by ") + (sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal") +
+                               " while preparing the reference assembly, after " + where +
+                               ": checkpoint written to " + file().string() + "; continue with: " + resume_command +
+                               " " + dir_.string());
 }
 
 std::string Checkpointer::kept() const {
   if (last_cycle_ < 0) return "; no checkpoint had been written";
-  return "; the last good checkpoint (compression cycle " + std::to_string(last_cycle_) + ") is kept: " +
+  return "; the last good checkpoint (" + cycle_name_ + " " + std::to_string(last_cycle_) + ") is kept: " +
          file().string();
 }
 
