@@ -171,24 +171,65 @@ class RunFolder : public RunObserver {
   int snapshot_ = 0;  // number of the next snapshot (particles_NNNN.vtu, stages/frame_NNNN.bin)
 };
 
+/// "KEY = VALUE makes the critical step X s < STEP = Y s (WHAT); ..." for a step above its bound.
+std::string step_error(const StepBound& b, const std::string& phase, const std::string& step_key, double step) {
+  return format("%s = %s makes the %scritical step %.2g s < %s = %.4g s (%s); lower %s or %s, or set "
+                "time.allow_unstable = true",
+                b.key.c_str(), b.value.c_str(), phase.c_str(), b.step, step_key.c_str(), step, b.what.c_str(),
+                step_key.c_str(), b.key.c_str());
+}
+
 /// Refuses a time step above its critical one (InputError), after saying both.
-void check_time_steps(const Scene& sc, const ParticleFile* file) {
+void check_time_steps(const Scene& sc, const ParticleFile* file, std::ostream& info) {
   const TimeSteps t = time_steps(sc, file ? file->r : sc.specimen.radii);
-  std::cout << format("time step %.3g s, critical time step %.3g s (ratio %.2f)", sc.time.dt, t.critical,
-                      sc.time.dt / t.critical)
-            << '\n';
+  info << format("time step %.3g s, critical time step %.3g s (ratio %.2f; %s, %s)", sc.time.dt, t.critical,
+                 sc.time.dt / t.critical, t.limit.what.c_str(), t.limit.key.c_str())
+       << '\n';
   if (sc.time.dt > t.critical && !sc.time.allow_unstable)
-    throw InputError(format("time.dt = %.4g s exceeds the critical time step %.4g s; lower it or set "
-                            "time.allow_unstable = true",
-                            sc.time.dt, t.critical));
+    throw InputError(step_error(t.limit, "", "time.dt", sc.time.dt));
   if (sc.specimen.boundaries != "biaxial") return;
-  std::cout << format("preparation time step %.3g s, critical %.3g s (ratio %.2f)", t.preparation,
-                      t.preparation_critical, t.preparation / t.preparation_critical)
-            << '\n';
+  info << format("preparation time step %.3g s, critical %.3g s (ratio %.2f; %s, %s)", t.preparation,
+                 t.preparation_critical, t.preparation / t.preparation_critical, t.preparation_limit.what.c_str(),
+                 t.preparation_limit.key.c_str())
+       << '\n';
   if (t.preparation > t.preparation_critical && !sc.time.allow_unstable)
-    throw InputError(format("preparation.dt = %.4g s exceeds the preparation's critical time step %.4g s (no "
-                            "rolling resistance); lower it or set time.allow_unstable = true",
-                            sc.preparation.dt, t.preparation_critical));
+    throw InputError(step_error(t.preparation_limit, "preparation's ", "preparation.dt", t.preparation));
+}
+
+/// A generated specimen whose frame is far looser than the discs can fill: a warning with the cycles
+/// its compaction's walls need to reach the discs, or (more than preparation.max_cycles) a refusal.
+void check_frame(const Scene& sc, std::ostream& warn) {
+  if (!sc.specimen.file.empty() || sc.specimen.boundaries != "biaxial") return;
+  Particles probe;
+  for (double r : sc.specimen.radii) probe.add(0, 0, r, sc.specimen.density);
+  const CompactionEstimate e = estimate_compaction(sc, preparation_dt(sc, probe));
+  const std::string what = format(
+      "%lld discs fill %.3g of the %.4g m x %.4g m frame they are generated in (specimen.width = %g m, "
+      "specimen.height = %g m, preparation.frame_solid_fraction = %g); the compaction's walls, at "
+      "preparation.max_wall_speed = %g m/s, need at least %.0f cycles to close them by %.3g m onto a %.3g m x "
+      "%.3g m specimen (aspect ratio %.3g, the frame's %.3g)",
+      static_cast<long long>(sc.specimen.count), e.solid_fraction, e.width, e.height, sc.specimen.width,
+      sc.specimen.height, sc.preparation.frame_solid_fraction, sc.preparation.max_wall_speed, e.cycles, e.travel,
+      e.packed_width, e.packed_height, e.packed_height / e.packed_width, e.height / e.width);
+  if (e.cycles >= static_cast<double>(sc.preparation.max_cycles))
+    throw InputError("specimen.width, specimen.height: the frame is too large for specimen.count: " + what +
+                     ", more than preparation.max_cycles = " + std::to_string(sc.preparation.max_cycles) +
+                     "; leave the frame out (it then scales with the count), or set "
+                     "preparation.frame_solid_fraction (the default 0.835 generates the discs in the frame shrunk "
+                     "to that density)");
+  if (e.solid_fraction < 0.5 * e.packed_solid_fraction)
+    warn << "mdem: warning: a loose cloud: " << what << "; preparation.max_cycles = "
+         << sc.preparation.max_cycles << (e.cycles > 0.5 * static_cast<double>(sc.preparation.max_cycles)
+                                               ? " may not be enough for the compaction to converge"
+                                               : "")
+         << '\n';
+}
+
+/// Everything that can be checked of a scene and its particle file before a run: the time steps
+/// against every critical one (printed on `info`), the frame against the count (a warning on `warn`).
+void check_scene_input(const Scene& sc, const ParticleFile* file, std::ostream& info, std::ostream& warn) {
+  check_time_steps(sc, file, info);
+  check_frame(sc, warn);
 }
 
 /// reference.json: what kind of specimen the reference assembly is (describe_reference) and how it
@@ -242,13 +283,15 @@ ReferenceAssembly reference_assembly(System& sys, const Scene& sc, const RunOpti
   const fs::path cached = cache_dir / reference_cache_name(sc, file_hash);
   ReferenceAssembly ref;
   if (bounds != "biaxial") {
-    const auto [w, h] = add_discs(sys, *file, sc.specimen.density);
+    const Box b = add_discs(sys, *file, sc.specimen.density);  // at the file's coordinates
     if (bounds == "box") {
       ContactParams wl = platen_law(sc);
-      sys.walls = frame_walls(w, h, wl, wl);
+      sys.walls = frame_walls(b.x0, b.y0, b.x1, b.y1, wl, wl);
     }
-    folder.log(format("specimen: %zu discs from %s, %s", file->x.size(), sc.specimen.file.c_str(),
-                      bounds == "box" ? format("in a rigid box %.4f m x %.4f m", w, h).c_str() : "no boundaries"));
+    folder.log(format("specimen: %zu discs from %s at their coordinates, %s", file->x.size(), sc.specimen.file.c_str(),
+                      bounds == "box" ? format("in a rigid box [%.6g, %.6g] m x [%.6g, %.6g] m (their bounding box)",
+                                               b.x0, b.x1, b.y0, b.y1).c_str()
+                                      : "no boundaries"));
   } else if (!from && fs::exists(cached)) {
     try {
       load_state(cached, sys);
@@ -531,6 +574,7 @@ int run_open_scene(System& sys, const Scene& sc, const RunOptions& opt, bool res
   return 0;
 }
 
+
 /// The run in its folder (opened, log.txt open): the reference assembly (or a resumed
 /// preparation), then (not for mdem prepare) the compression from its start or its checkpoint.
 int run_in_folder(System& sys, const Scene& sc, const RunOptions& opt, const ParticleFile* file,
@@ -625,6 +669,13 @@ std::string particle_file_hash(const Scene& sc) {
   return hash_hex(bytes.str());
 }
 
+void check_scene(const Scene& sc, std::ostream& info, std::ostream& warn) {
+  check_boundaries(sc, RunOptions{});
+  std::unique_ptr<ParticleFile> file;
+  if (!sc.specimen.file.empty()) file = std::make_unique<ParticleFile>(read_particle_file(sc.specimen.file));
+  check_scene_input(sc, file.get(), info, warn);
+}
+
 int run_scene(const Scene& sc, const RunOptions& options) {
   check_boundaries(sc, options);
   if (sc.run.threads > 0) omp_set_num_threads(static_cast<int>(sc.run.threads));
@@ -643,7 +694,7 @@ int run_scene(const Scene& sc, const RunOptions& options) {
     file = std::make_unique<ParticleFile>(read_particle_file(sc.specimen.file));
     file_hash = particle_file_hash(sc);
   }
-  if (!options.resume) check_time_steps(sc, file.get());
+  if (!options.resume) check_scene_input(sc, file.get(), std::cout, std::cerr);
   RunOptions opt = options;
   if (options.resume) opt.prepare_only = resumed.prepare_only;  // the folder says what it was made by
   Checkpointer checkpoints(opt.out, sc.output.checkpoint_every, opt.scene_text,

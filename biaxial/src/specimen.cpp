@@ -95,23 +95,42 @@ SpecimenSpec specimen_spec(const Scene& sc) {
   return s;
 }
 
-std::pair<double, double> add_discs(System& sys, const DiscSet& d, double density) {
-  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+CompactionEstimate estimate_compaction(const Scene& sc, double dt) {
+  const SpecimenSpec spec = specimen_spec(sc);
+  CompactionEstimate e;
+  e.width = spec.width;
+  e.height = spec.height;
+  const double disc_area = solid_fraction(sc) * sc.specimen.width * sc.specimen.height;
+  e.solid_fraction = disc_area / (e.width * e.height);
+  e.packed_solid_fraction = std::max(Scene{}.preparation.frame_solid_fraction, e.solid_fraction);
+  // (W - d)(H - d) = A / phi_packed, the smaller root
+  const double packed_area = disc_area / e.packed_solid_fraction;
+  const double sum = e.width + e.height;
+  const double disc = std::max(0.0, sum * sum - 4.0 * (e.width * e.height - packed_area));
+  e.travel = std::max(0.0, 0.5 * (sum - std::sqrt(disc)));
+  e.packed_width = e.width - e.travel;
+  e.packed_height = e.height - e.travel;
+  e.cycles = e.travel / (2.0 * sc.preparation.max_wall_speed * dt);
+  return e;
+}
+
+Box add_discs(System& sys, const DiscSet& d, double density) {
+  Box b{1e300, 1e300, -1e300, -1e300};
   for (std::size_t k = 0; k < d.x.size(); ++k) {
-    x0 = std::min(x0, d.x[k] - d.r[k]);
-    x1 = std::max(x1, d.x[k] + d.r[k]);
-    y0 = std::min(y0, d.y[k] - d.r[k]);
-    y1 = std::max(y1, d.y[k] + d.r[k]);
+    b.x0 = std::min(b.x0, d.x[k] - d.r[k]);
+    b.x1 = std::max(b.x1, d.x[k] + d.r[k]);
+    b.y0 = std::min(b.y0, d.y[k] - d.r[k]);
+    b.y1 = std::max(b.y1, d.y[k] + d.r[k]);
   }
   const bool moving = d.vx.size() == d.x.size();
   for (std::size_t k = 0; k < d.x.size(); ++k) {
-    const std::uint32_t id = sys.particles.add(d.x[k] - x0, d.y[k] - y0, d.r[k], density);
+    const std::uint32_t id = sys.particles.add(d.x[k], d.y[k], d.r[k], density);
     if (!moving) continue;
     sys.particles.vx[id] = d.vx[k];
     sys.particles.vy[id] = d.vy[k];
     sys.particles.omega[id] = d.omega[k];
   }
-  return {x1 - x0, y1 - y0};
+  return b;
 }
 
 }  // namespace mdem
