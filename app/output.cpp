@@ -153,9 +153,33 @@ Snapshots::Snapshots(const OutputFolder& out, bool contacts)
                                         viz::PvdCollection(out.path("contacts.pvd"))})) {}
 Snapshots::~Snapshots() = default;
 
+void Snapshots::write_snapshot(const System& sys, const viz::FieldSet& fd, double pvd_time,
+                               const std::string& intro) {
+  Impl& s = *impl_;
+  std::string name = format("particles_%04d.vtu", s.count);
+  viz::write_particles_vtu(s.out.path(name), sys.particles, fd);
+  s.particles_pvd.add(pvd_time, name);
+  if (s.contacts) {
+    name = format("contacts_%04d.vtu", s.count);
+    viz::write_contacts_vtu(s.out.path(name), sys.particles, sys.contacts, fd);
+    s.contacts_pvd.add(pvd_time, name);
+  }
+  if (!s.docs_written) {
+    const auto lines = viz::touching_contacts(sys.contacts);
+    std::string doc = "# Fields of the mdem run folder\n\n" + intro + "\n\n## particles_NNNN.vtu (point data)\n\n" +
+                      viz::fields_doc_markdown(viz::particle_fields(sys.particles)) +
+                      "\n## contacts_NNNN.vtu (cell data)\n\n" +
+                      viz::fields_doc_markdown(viz::contact_fields(sys.particles, sys.contacts, lines)) +
+                      "\n## field data (both)\n\n" + viz::fields_doc_markdown(fd);
+    s.out.write_text("FIELDS.md", doc);
+    s.docs_written = true;
+  }
+  s.last_time = pvd_time;
+  ++s.count;
+}
+
 void Snapshots::write(const System& sys, const BiaxialMeasures& m, double cycle, double time,
                       double eps11, double epsv, double ratio) {
-  Impl& s = *impl_;
   viz::FieldSet fd;
   fd.add_scalar("cycle", cycle, "compression cycles done [-]");
   fd.add_scalar("time", time, "time since the start of compression [s]");
@@ -164,33 +188,13 @@ void Snapshots::write(const System& sys, const BiaxialMeasures& m, double cycle,
   fd.add_scalar("stress_ratio", ratio, "sigma11/sigma22 [-]");
   fd.add_scalar("sigma11", m.sigma(1, 1), "vertical stress from contacts [Pa]");
   fd.add_scalar("sigma22", m.sigma(0, 0), "lateral stress from contacts [Pa]");
-  std::string name = format("particles_%04d.vtu", s.count);
-  viz::write_particles_vtu(s.out.path(name), sys.particles, fd);
   // the series is indexed by axial strain (in %), so ParaView's time is eps11
-  s.particles_pvd.add(100.0 * eps11, name);
-  if (s.contacts) {
-    name = format("contacts_%04d.vtu", s.count);
-    viz::write_contacts_vtu(s.out.path(name), sys.particles, sys.contacts, fd);
-    s.contacts_pvd.add(100.0 * eps11, name);
-  }
-  if (!s.docs_written) {
-    const auto lines = viz::touching_contacts(sys.contacts);
-    std::string doc = "# Fields of the mdem run folder\n\nSI units; x lateral (the paper's x2), y vertical (the paper's x1);"
-                      " counter-clockwise positive; compression positive. The .pvd series are indexed"
-                      " by the axial strain eps11 in percent.\n\n## particles_NNNN.vtu (point data)\n\n" +
-                      viz::fields_doc_markdown(viz::particle_fields(sys.particles)) +
-                      "\n## contacts_NNNN.vtu (cell data)\n\n" +
-                      viz::fields_doc_markdown(viz::contact_fields(sys.particles, sys.contacts, lines)) +
-                      "\n## field data (both)\n\n" + viz::fields_doc_markdown(fd);
-    s.out.write_text("FIELDS.md", doc);
-    s.docs_written = true;
-  }
-  s.last_time = 100.0 * eps11;
-  ++s.count;
+  write_snapshot(sys, fd, 100.0 * eps11,
+                 "SI units; x lateral (the paper's x2), y vertical (the paper's x1); counter-clockwise positive;"
+                 " compression positive. The .pvd series are indexed by the axial strain eps11 in percent.");
 }
 
 void Snapshots::write_open(const System& sys, const OpenRecord& r) {
-  Impl& s = *impl_;
   viz::FieldSet fd;
   fd.add_scalar("cycle", static_cast<double>(r.cycle), "cycles done [-]");
   fd.add_scalar("time", r.time, "time [s]");
@@ -199,29 +203,10 @@ void Snapshots::write_open(const System& sys, const OpenRecord& r) {
   fd.add_scalar("momentum_x", r.m.momentum_x, "sum m vx [kg m/s per m]");
   fd.add_scalar("momentum_y", r.m.momentum_y, "sum m vy [kg m/s per m]");
   fd.add_scalar("angular_momentum", r.m.angular_momentum, "about the origin [kg m^2/s per m]");
-  std::string name = format("particles_%04d.vtu", s.count);
-  viz::write_particles_vtu(s.out.path(name), sys.particles, fd);
   // no axial strain: the series is indexed by time (s), every snapshot its own
-  s.particles_pvd.add(r.time, name);
-  if (s.contacts) {
-    name = format("contacts_%04d.vtu", s.count);
-    viz::write_contacts_vtu(s.out.path(name), sys.particles, sys.contacts, fd);
-    s.contacts_pvd.add(r.time, name);
-  }
-  if (!s.docs_written) {
-    const auto lines = viz::touching_contacts(sys.contacts);
-    std::string doc = "# Fields of the mdem run folder\n\nSI units; counter-clockwise positive. A scene without"
-                      " boundaries: the .pvd series are indexed by the time in s.\n\n## particles_NNNN.vtu (point"
-                      " data)\n\n" +
-                      viz::fields_doc_markdown(viz::particle_fields(sys.particles)) +
-                      "\n## contacts_NNNN.vtu (cell data)\n\n" +
-                      viz::fields_doc_markdown(viz::contact_fields(sys.particles, sys.contacts, lines)) +
-                      "\n## field data (both)\n\n" + viz::fields_doc_markdown(fd);
-    s.out.write_text("FIELDS.md", doc);
-    s.docs_written = true;
-  }
-  s.last_time = r.time;
-  ++s.count;
+  write_snapshot(sys, fd, r.time,
+                 "SI units; counter-clockwise positive. A scene without boundaries: the .pvd series are indexed"
+                 " by the time in s.");
 }
 
 void Snapshots::resume(std::int64_t count, double last_time) {

@@ -16,6 +16,10 @@
 #include "mdem/system.hpp"
 
 namespace mdem {
+namespace viz {
+class FieldSet;
+}  // namespace viz
+
 
 class OutputFolder {
  public:
@@ -69,6 +73,9 @@ class Snapshots {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  /// One snapshot: particles_NNNN.vtu (and contacts_NNNN.vtu) with the field data fd, added to
+  /// the .pvd series at `pvd_time`; FIELDS.md with the first, its opening paragraph `intro`.
+  void write_snapshot(const System& sys, const viz::FieldSet& fd, double pvd_time, const std::string& intro);
 };
 
 /// A flat JSON object of numbers, booleans and strings (reference.json, summary.json's scalars) as

@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <map>
 #include <random>
+#include <sstream>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -165,6 +167,27 @@ inline Energy step_with_energy(System& s) {
 
 inline bool same_bits(double a, double b) {
   return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+
+/// "" if every disc (by id) of a and b has the same bits in x, y, vx, vy, omega, theta, fx, fy and
+/// torque, else the first difference with both values.
+inline std::string first_disc_difference(const System& a, const System& b) {
+  const Particles &pa = a.particles, &pb = b.particles;
+  if (pa.size() != pb.size()) return "sizes differ";
+  for (std::uint32_t id = 0; id < pa.size(); ++id) {
+    const std::uint32_t ka = pa.index_of[id], kb = pb.index_of[id];
+    const double va[9] = {pa.x[ka], pa.y[ka], pa.vx[ka], pa.vy[ka], pa.omega[ka],
+                          pa.theta[ka], pa.fx[ka], pa.fy[ka], pa.torque[ka]};
+    const double vb[9] = {pb.x[kb], pb.y[kb], pb.vx[kb], pb.vy[kb], pb.omega[kb],
+                          pb.theta[kb], pb.fx[kb], pb.fy[kb], pb.torque[kb]};
+    for (int f = 0; f < 9; ++f)
+      if (!same_bits(va[f], vb[f])) {
+        std::ostringstream why;
+        why << "disc " << id << " field " << f << ": " << va[f] << " vs " << vb[f] << " (diff " << va[f] - vb[f] << ")";
+        return why.str();
+      }
+  }
+  return {};
 }
 
 /// Per-contact record, by key.

@@ -35,21 +35,7 @@ constexpr double eps = std::numeric_limits<double>::epsilon();
 // bit for bit equal to a's. Returns a description of the first difference, empty if none.
 std::string first_difference(const System& a, const System& b) {
   std::ostringstream why;
-  const Particles &pa = a.particles, &pb = b.particles;
-  if (pa.size() != pb.size()) return "sizes differ";
-  for (std::uint32_t id = 0; id < pa.size(); ++id) {
-    const std::uint32_t ka = pa.index_of[id], kb = pb.index_of[id];
-    const double va[9] = {pa.x[ka], pa.y[ka], pa.vx[ka], pa.vy[ka], pa.omega[ka],
-                          pa.theta[ka], pa.fx[ka], pa.fy[ka], pa.torque[ka]};
-    const double vb[9] = {pb.x[kb], pb.y[kb], pb.vx[kb], pb.vy[kb], pb.omega[kb],
-                          pb.theta[kb], pb.fx[kb], pb.fy[kb], pb.torque[kb]};
-    for (int f = 0; f < 9; ++f)
-      if (!same_bits(va[f], vb[f])) {
-        why << "disc " << id << " field " << f << ": " << va[f] << " vs " << vb[f]
-            << " (diff " << va[f] - vb[f] << ")";
-        return why.str();
-      }
-  }
+  if (std::string d = test::first_disc_difference(a, b); !d.empty()) return d;
   auto touching = [](const System& s) {
     std::map<std::uint64_t, test::ContactRecord> m;
     for (const auto& [k, r] : test::contacts_by_key(s.contacts)) {

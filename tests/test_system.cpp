@@ -22,19 +22,8 @@ using test::Threads;
 
 /// "" if every disc (by id) and every wall is bit for bit the same in a and b, else the first
 /// difference.
-std::string first_disc_difference(const System& a, const System& b) {
-  const Particles &pa = a.particles, &pb = b.particles;
-  if (pa.size() != pb.size()) return "sizes differ";
-  for (std::uint32_t id = 0; id < pa.size(); ++id) {
-    const std::uint32_t ka = pa.index_of[id], kb = pb.index_of[id];
-    const double va[9] = {pa.x[ka], pa.y[ka], pa.vx[ka], pa.vy[ka], pa.omega[ka],
-                          pa.theta[ka], pa.fx[ka], pa.fy[ka], pa.torque[ka]};
-    const double vb[9] = {pb.x[kb], pb.y[kb], pb.vx[kb], pb.vy[kb], pb.omega[kb],
-                          pb.theta[kb], pb.fx[kb], pb.fy[kb], pb.torque[kb]};
-    for (int f = 0; f < 9; ++f)
-      if (!same_bits(va[f], vb[f]))
-        return "disc " + std::to_string(id) + " field " + std::to_string(f);
-  }
+std::string first_disc_or_wall_difference(const System& a, const System& b) {
+  if (std::string d = test::first_disc_difference(a, b); !d.empty()) return d;
   for (std::size_t w = 0; w < a.walls.size(); ++w)
     if (!same_bits(a.walls[w].wall.py, b.walls[w].wall.py) || !same_bits(a.wall_load(w), b.wall_load(w)))
       return "wall " + std::to_string(w);
@@ -67,7 +56,7 @@ TEST(SystemCycle, StepGivesTheBitsOfComputeForcesThenIntegrate) {
       split.compute_forces();
       split.integrate();
       if (n % 100 == 99) {
-        const std::string diff = first_disc_difference(fused, split);
+        const std::string diff = first_disc_or_wall_difference(fused, split);
         ASSERT_TRUE(diff.empty()) << threads << " threads, cycle " << n + 1 << ": " << diff;
       }
     }
@@ -94,7 +83,7 @@ TEST(SystemCycle, AdaptedThreadCountsGiveTheBitsOfOneThread) {
   }
   EXPECT_GT(adapted.governor().seconds_per_cycle(1), 0.0) << "it tried 1 thread";
   EXPECT_GT(adapted.governor().seconds_per_cycle(2), 0.0) << "and 2";
-  const std::string diff = first_disc_difference(one, adapted);
+  const std::string diff = first_disc_or_wall_difference(one, adapted);
   EXPECT_TRUE(diff.empty()) << diff;
 }
 
