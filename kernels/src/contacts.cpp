@@ -5,6 +5,8 @@
 #define HWY_TARGET_INCLUDE "src/contacts.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 
+#include <cstring>
+
 #include <hwy/highway.h>
 
 #include "src/contact_law-inl.hpp"
@@ -122,7 +124,15 @@ void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std
         if (hold) {  // not the discs held (another thread gathers them)
           const hn::Rebind<std::uint8_t, D> du8;
           const hn::Rebind<std::uint32_t, D> du32;
-          const auto held = hn::PromoteTo(du64, hn::PromoteTo(du32, hn::LoadU(du8, hold + k0)));
+          // a slice's last vector may run past the last disc: read its flags from a copy, not
+          // past the end of the array
+          std::uint8_t tail[ContactList::gather_lanes] = {};
+          const std::uint8_t* flags = hold + k0;
+          if (k0 + lanes > np) {
+            std::memcpy(tail, hold + k0, np - k0);
+            flags = tail;
+          }
+          const auto held = hn::PromoteTo(du64, hn::PromoteTo(du32, hn::LoadU(du8, flags)));
           in = hn::And(in, hn::RebindMask(d, hn::Eq(held, hn::Zero(du64))));
         }
         hn::BlendedStore(fx, in, d, p.fx.data() + k0);
