@@ -275,6 +275,19 @@ TEST(ParticleFile, ReadsRowsAndRefusesBadOnesNamingTheRow) {
   fs::remove_all(dir);
 }
 
+// The scene of a particle file in a rigid box, compressed by 1 % in 4000 cycles, run into dir/out.
+RunOptions run_file_in_box(const fs::path& dir, const fs::path& file) {
+  const Scene sc = load_scene("", {"specimen.file=\"" + file.string() + "\"", "specimen.boundaries=\"box\"",
+                                   "loading.cycles=4000", "loading.axial_strain=0.01",
+                                   "output.stages=[0.0, 0.01]", "output.record_every=500"});
+  RunOptions opt;
+  opt.out = dir / "out";
+  opt.progress = 0;
+  opt.scene_text = to_toml(sc);
+  EXPECT_EQ(run_scene(sc, opt), 0);
+  return opt;
+}
+
 TEST(BiaxialRun, ParticleFileInARigidBoxIsCompressed) {
   const fs::path dir = fresh_dir("box");
   std::string csv = "x,y,r\n";
@@ -283,14 +296,8 @@ TEST(BiaxialRun, ParticleFileInARigidBoxIsCompressed) {
     for (int i = 0; i < 10; ++i)
       csv += std::to_string(0.005 + 0.01 * i) + "," + std::to_string(0.005 + 0.01 * j) + ",0.005\n";
   const auto f = write_file(dir, "lattice.csv", csv);
-  const Scene sc = load_scene("", {"specimen.file=\"" + f.string() + "\"", "specimen.boundaries=\"box\"",
-                                   "loading.cycles=4000", "loading.axial_strain=0.01",
-                                   "output.stages=[0.0, 0.01]", "output.record_every=500"});
-  RunOptions opt;
-  opt.out = dir / "out";
-  opt.progress = 0;
-  opt.scene_text = to_toml(sc);
-  ASSERT_EQ(run_scene(sc, opt), 0);
+  const RunOptions opt = run_file_in_box(dir, f);
+  ASSERT_FALSE(HasFailure());
   const auto h = rows(opt.out / "history.csv");
   ASSERT_GT(h.size(), 0u);
   EXPECT_NEAR(h.at(h.size() - 1, "eps11"), 0.01, 1e-9);  // eps11 reached
@@ -317,14 +324,8 @@ TEST(BiaxialRun, ParticleFileDiscsKeepTheirCoordinates) {
   const ParticleFile pf = read_particle_file(f);
   ASSERT_EQ(pf.x.size(), fx.size());
   ASSERT_EQ(pf.x[17], fx[17]);  // the file's text reads back to the same doubles
-  const Scene sc = load_scene("", {"specimen.file=\"" + f.string() + "\"", "specimen.boundaries=\"box\"",
-                                   "loading.cycles=4000", "loading.axial_strain=0.01",
-                                   "output.stages=[0.0, 0.01]", "output.record_every=500"});
-  RunOptions opt;
-  opt.out = dir / "out";
-  opt.progress = 0;
-  opt.scene_text = to_toml(sc);
-  ASSERT_EQ(run_scene(sc, opt), 0);
+  const RunOptions opt = run_file_in_box(dir, f);
+  ASSERT_FALSE(HasFailure());
 
   System ref;
   load_state(opt.out / "reference.state", ref);

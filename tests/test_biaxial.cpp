@@ -174,7 +174,7 @@ TEST(BiaxialTimeSteps, TheDefaultSceneKeepsItsStepsAndNamesTheirKeys) {
   EXPECT_NEAR(t.critical, 1.4802e-5, 0.0001e-5);
   Particles probe;
   for (double ri : sc.specimen.radii) probe.add(0, 0, ri, 2600.0);
-  EXPECT_EQ(t.preparation_critical, preparation_critical_dt(sc, probe));  // the membranes do not limit it
+  EXPECT_EQ(t.preparation_critical, critical_time_step(preparation_law(sc), probe, false, 4));  // the membranes do not limit it
   EXPECT_EQ(t.preparation_limit.key, "contact.kn");
   EXPECT_EQ(t.preparation, 0.85 * t.preparation_critical);  // 1.97e-5 s < 2 time.dt
   EXPECT_NEAR(t.preparation, 1.966e-5, 0.001e-5);

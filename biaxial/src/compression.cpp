@@ -160,7 +160,7 @@ CompressionResult run_compression(System& sys, const Scene& sc, CompressionState
       obs.after_cycle(sys, s);
       continue;
     }
-    compute_forces_checked(sys, "compress", where(c));
+    compute_forces_checked(sys, "compress", [&] { return where(c); });
     const double eps11 = platens ? (h0 - specimen_height(sys)) / h0 : 0.0;
     CycleEvents e = loading.after_forces(sys, c, eps11, next_stage);
     if (e.record || extra) {

@@ -15,14 +15,6 @@ void check_finite(const System& sys, const std::string& phase, const std::string
   throw NonFiniteError(phase + ": " + bad + " at cycle " + std::to_string(sys.cycle) + where);
 }
 
-void compute_forces_checked(System& sys, const std::string& phase, const std::string& where) {
-  try {
-    sys.compute_forces();
-  } catch (const std::runtime_error& e) {
-    throw_cycle_failure(sys, phase, e, where);
-  }
-}
-
 void throw_cycle_failure(const System& sys, const std::string& phase, const std::runtime_error& e,
                          const std::string& where) {
   check_finite(sys, phase, where);

@@ -82,10 +82,6 @@ ContactParams preparation_law(const Scene& sc) {
   return prep;
 }
 
-double preparation_critical_dt(const Scene& sc, const Particles& probe) {
-  return critical_time_step(preparation_law(sc), probe, false, static_cast<int>(sc.time.critical_coordination));
-}
-
 namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();

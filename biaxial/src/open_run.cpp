@@ -48,12 +48,12 @@ void run_open(System& sys, const Scene& sc, CompressionState& s, RunObserver& ob
   const std::int64_t c_start = s.cycle;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::int64_t c = c_start;; ++c) {
-    const std::string where = format(" (cycle %lld)", static_cast<long long>(c)) + obs.failure_note();
+    const auto where = [&] { return format(" (cycle %lld)", static_cast<long long>(c)) + obs.failure_note(); };
     compute_forces_checked(sys, "run", where);
     const bool row = c % sc.output.record_every == 0 || c == cycles;
     const bool snap = c == 0 || c == cycles || (sc.output.every > 0 && c % sc.output.every == 0);
     if (row || snap) {
-      check_finite(sys, "run", where);
+      check_finite(sys, "run", where());
       const OpenRecord r{c, static_cast<double>(c) * sc.time.dt, measure_open(sys)};
       if (row) obs.record_open(sys, r);
       if (snap) obs.snapshot_open(sys, r);

@@ -51,7 +51,7 @@ bool settle(System& sys, const Scene& sc, bool membranes, std::int64_t max_cycle
   const std::int64_t c0 = st.cycle;
   const auto t0 = Clock::now();
   for (std::int64_t c = c0 + 1; c <= max_cycles; ++c) {
-    compute_forces_checked(sys, phase, "");
+    compute_forces_checked(sys, phase, [] { return std::string(); });
     servo_walls(sys, !membranes, target, sc.preparation.servo_gain, sc.preparation.max_wall_speed);
     if (c % sc.preparation.check_every == 0) {
       check_finite(sys, phase);
@@ -163,7 +163,7 @@ void generate(System& sys, const Scene& sc, const DiscSet* given, RunObserver& o
   const auto tg = Clock::now();
   for (std::int64_t c = c0 + 1; c <= g; ++c) {
     set_scale(scale_at(c));
-    compute_forces_checked(sys, "generate", "");
+    compute_forces_checked(sys, "generate", [] { return std::string(); });
     sys.integrate();
     st.cycle = c;
     obs.after_preparation_cycle(sys, st);

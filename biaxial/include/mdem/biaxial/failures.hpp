@@ -24,13 +24,21 @@ std::string find_non_finite(const System& sys);
 /// finds something.
 void check_finite(const System& sys, const std::string& phase, const std::string& where = "");
 
-/// The force pass; a failure there (the cell list refuses non-finite positions) is reported with
-/// the disc and the quantity that is not finite, the phase, the cycle and `where`.
-void compute_forces_checked(System& sys, const std::string& phase, const std::string& where);
-
 /// Throws what compute_forces_checked does for a cycle that failed with e (non-finite values first).
 [[noreturn]] void throw_cycle_failure(const System& sys, const std::string& phase, const std::runtime_error& e,
                                       const std::string& where);
+
+/// The force pass; a failure there (the cell list refuses non-finite positions) is reported with
+/// the disc and the quantity that is not finite, the phase, the cycle and where(), whose text is
+/// made only when it is needed.
+template <class Where>
+void compute_forces_checked(System& sys, const std::string& phase, const Where& where) {
+  try {
+    sys.compute_forces();
+  } catch (const std::runtime_error& e) {
+    throw_cycle_failure(sys, phase, e, where());
+  }
+}
 
 /// A whole cycle (System::step: compute_forces() then integrate() in one pass, the same bits), with
 /// compute_forces_checked's report; where() makes the text of it only when it is needed.

@@ -38,10 +38,6 @@ void set_compression_laws(System& sys, const Scene& sc);
 /// reference assembly serves every alpha).
 ContactParams preparation_law(const Scene& sc);
 
-/// The preparation's critical time step (s) of the discs of `probe` alone: each with
-/// time.critical_coordination contacts of the preparation's law.
-double preparation_critical_dt(const Scene& sc, const Particles& probe);
-
 /// One bound of a critical time step: one kind of disc with its neighbours (time.critical_coordination
 /// contacts, some of them walls or membrane links), and the scene key that sets it.
 struct StepBound {
