@@ -54,10 +54,10 @@ struct LawConstants {
         cs_unit(hn::Set(d, 2.0 * p.damping_ratio * std::sqrt(p.ks))), dt(hn::Set(d, step)) {}
 };
 
-/// ContactGeometry, one contact per lane.
+/// ContactGeometry, one contact per lane (with sqrt(m_eff) in place of m_eff: the dashpots use it).
 template <class D>
 struct Frame {
-  Vec<D> nx, ny, delta, arm_i, arm_j, dvx, dvy, omega_i, omega_j, m_eff, lever;
+  Vec<D> nx, ny, delta, arm_i, arm_j, dvx, dvy, omega_i, omega_j, root_m, lever;
 };
 
 /// ContactResult, one contact per lane.
@@ -67,11 +67,37 @@ struct Forces {
   Mask<D> touching, sliding, rolling_slip;
 };
 
-/// The state of one disc of each lane's contact.
+/// The motion of one disc of each lane's contact.
 template <class D>
 struct Disc {
-  Vec<D> x, y, vx, vy, omega, radius, inv_mass;  // m, m/s, rad/s, m, 1/kg
+  Vec<D> x, y, vx, vy, omega;  // m, m/s, rad/s
 };
+
+/// What a pair's law needs of its two discs besides their motion: constant while the radii are
+/// (ContactList keeps them per contact for the fast pass; the reference pass computes them).
+template <class D>
+struct PairConstants {
+  Vec<D> r_i, r_j;  // m, the radii
+  Vec<D> r_eff;     // m, r_i r_j / (r_i + r_j)
+  Vec<D> root_m;    // sqrt(kg), sqrt(m_eff)
+};
+
+/// 1/(1/m_i + 1/m_j) in kg; 0 between two bodies of infinite mass (inv_mass = 0).
+template <class D>
+HWY_INLINE Vec<D> effective_mass(D d, Vec<D> inv_mass_i, Vec<D> inv_mass_j) {
+  const Vec<D> inv_sum = hn::Add(inv_mass_i, inv_mass_j);
+  return hn::IfThenElseZero(hn::Gt(inv_sum, hn::Zero(d)), hn::Div(hn::Set(d, 1.0), inv_sum));
+}
+
+template <class D>
+HWY_INLINE Vec<D> effective_radius(Vec<D> r_i, Vec<D> r_j) {
+  return hn::Div(hn::Mul(r_i, r_j), hn::Add(r_i, r_j));
+}
+
+template <class D>
+HWY_INLINE PairConstants<D> pair_constants(D d, Vec<D> r_i, Vec<D> r_j, Vec<D> inv_mass_i, Vec<D> inv_mass_j) {
+  return {r_i, r_j, effective_radius<D>(r_i, r_j), hn::Sqrt(effective_mass(d, inv_mass_i, inv_mass_j))};
+}
 
 /// The law. Updates the springs u_s (m) and theta_r (rad), reset where the contact is open.
 template <LawVariant V, class D>
@@ -87,9 +113,8 @@ HWY_INLINE Forces<D> law(D d, const LawConstants<D>& k, const Frame<D>& g, Vec<D
 
   // normal
   const Vec<D> en = hn::Mul(k.kn, g.delta);
-  const Vec<D> root_m = hn::Sqrt(g.m_eff);
-  const Vec<D> cs = hn::Mul(k.cs_unit, root_m);
-  Vec<D> fn = hn::NegMulAdd(hn::Mul(k.cn_unit, root_m), vn, en);
+  const Vec<D> cs = hn::Mul(k.cs_unit, g.root_m);
+  Vec<D> fn = hn::NegMulAdd(hn::Mul(k.cn_unit, g.root_m), vn, en);
   fn = hn::IfThenElseZero(hn::Gt(fn, zero), fn);  // no-tension joint
 
   // shear (stick/slip): the spring, clipped at the Coulomb limit, where the force is the limit
@@ -139,21 +164,16 @@ HWY_INLINE Forces<D> law(D d, const LawConstants<D>& k, const Frame<D>& g, Vec<D
 }
 
 /// The rolling length scale B (rolling_lever()); `kind` is the same for every contact of a pass.
+/// r_eff: effective_radius(ri, rj).
 template <class D>
-HWY_INLINE Vec<D> lever_arm(D d, RollingLever kind, double length, Vec<D> ri, Vec<D> rj, Vec<D> delta) {
+HWY_INLINE Vec<D> lever_arm(D d, RollingLever kind, double length, Vec<D> ri, Vec<D> rj, Vec<D> r_eff, Vec<D> delta) {
   const Vec<D> two = hn::Set(d, 2.0);
   const Vec<D> overlap = hn::ZeroIfNegative(delta);
   switch (kind) {
     case RollingLever::min_radius: return hn::Min(ri, rj);
-    case RollingLever::effective_radius: return hn::Div(hn::Mul(ri, rj), hn::Add(ri, rj));
-    case RollingLever::contact_width: {
-      const Vec<D> r_eff = hn::Div(hn::Mul(ri, rj), hn::Add(ri, rj));
-      return hn::Mul(two, hn::Sqrt(hn::Mul(r_eff, overlap)));
-    }
-    case RollingLever::contact_chord: {
-      const Vec<D> r_eff = hn::Div(hn::Mul(ri, rj), hn::Add(ri, rj));
-      return hn::Mul(two, hn::Sqrt(hn::Mul(hn::Mul(two, r_eff), overlap)));
-    }
+    case RollingLever::effective_radius: return r_eff;
+    case RollingLever::contact_width: return hn::Mul(two, hn::Sqrt(hn::Mul(r_eff, overlap)));
+    case RollingLever::contact_chord: return hn::Mul(two, hn::Sqrt(hn::Mul(hn::Mul(two, r_eff), overlap)));
     case RollingLever::fixed: return hn::Set(d, length);
     case RollingLever::mean_radius:
     default: return hn::Mul(hn::Set(d, 0.5), hn::Add(ri, rj));
@@ -162,25 +182,24 @@ HWY_INLINE Vec<D> lever_arm(D d, RollingLever kind, double length, Vec<D> ri, Ve
 
 /// The disc-disc front end (disc_disc_geometry()).
 template <class D>
-HWY_INLINE Frame<D> pair_frame(D d, const Disc<D>& i, const Disc<D>& j, RollingLever kind, double length) {
-  const Vec<D> zero = hn::Zero(d), half = hn::Set(d, 0.5), one = hn::Set(d, 1.0);
+HWY_INLINE Frame<D> pair_frame(D d, const Disc<D>& i, const Disc<D>& j, const PairConstants<D>& c,
+                               RollingLever kind, double length) {
+  const Vec<D> half = hn::Set(d, 0.5), one = hn::Set(d, 1.0);
   Frame<D> g;
   const Vec<D> dx = hn::Sub(j.x, i.x), dy = hn::Sub(j.y, i.y);
   const Vec<D> dist = hn::Sqrt(hn::MulAdd(dx, dx, hn::Mul(dy, dy)));
   const Vec<D> inv = hn::Div(one, dist);
   g.nx = hn::Mul(dx, inv);
   g.ny = hn::Mul(dy, inv);
-  g.delta = hn::Sub(hn::Add(i.radius, j.radius), dist);
-  g.arm_i = hn::NegMulAdd(half, g.delta, i.radius);
-  g.arm_j = hn::NegMulAdd(half, g.delta, j.radius);
+  g.delta = hn::Sub(hn::Add(c.r_i, c.r_j), dist);
+  g.arm_i = hn::NegMulAdd(half, g.delta, c.r_i);
+  g.arm_j = hn::NegMulAdd(half, g.delta, c.r_j);
   g.dvx = hn::Sub(j.vx, i.vx);
   g.dvy = hn::Sub(j.vy, i.vy);
   g.omega_i = i.omega;
   g.omega_j = j.omega;
-  // 1/(1/m_i + 1/m_j); 0 between two bodies of infinite mass (inv_mass = 0)
-  const Vec<D> inv_sum = hn::Add(i.inv_mass, j.inv_mass);
-  g.m_eff = hn::IfThenElseZero(hn::Gt(inv_sum, zero), hn::Div(one, inv_sum));
-  g.lever = lever_arm(d, kind, length, i.radius, j.radius, g.delta);
+  g.root_m = c.root_m;
+  g.lever = lever_arm(d, kind, length, c.r_i, c.r_j, c.r_eff, g.delta);
   return g;
 }
 

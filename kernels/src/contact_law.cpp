@@ -20,7 +20,7 @@ ContactResult law_one(const ContactParams& p, const ContactGeometry& geometry, C
                          hn::Set(d, geometry.delta),   hn::Set(d, geometry.arm_i),
                          hn::Set(d, geometry.arm_j),   hn::Set(d, geometry.dvx),
                          hn::Set(d, geometry.dvy),     hn::Set(d, geometry.omega_i),
-                         hn::Set(d, geometry.omega_j), hn::Set(d, geometry.m_eff),
+                         hn::Set(d, geometry.omega_j), hn::Sqrt(hn::Set(d, geometry.m_eff)),
                          hn::Set(d, geometry.lever)};
   Vec<OneLane> u_s = hn::Set(d, h.u_s), theta_r = hn::Set(d, h.theta_r);
   const Forces<OneLane> f = law<V>(d, k, g, u_s, theta_r);
@@ -53,10 +53,10 @@ ContactResult LawFrictionless(const ContactParams& p, const ContactGeometry& g, 
 ContactGeometry DiscDiscGeometry(const double* i, const double* j, RollingLever lever, double length) {
   const OneLane d;
   const auto disc = [&](const double* v) {
-    return Disc<OneLane>{hn::Set(d, v[0]), hn::Set(d, v[1]), hn::Set(d, v[2]), hn::Set(d, v[3]),
-                         hn::Set(d, v[4]), hn::Set(d, v[5]), hn::Set(d, v[6])};
+    return Disc<OneLane>{hn::Set(d, v[0]), hn::Set(d, v[1]), hn::Set(d, v[2]), hn::Set(d, v[3]), hn::Set(d, v[4])};
   };
-  const Frame<OneLane> f = pair_frame(d, disc(i), disc(j), lever, length);
+  const Vec<OneLane> r_i = hn::Set(d, i[5]), r_j = hn::Set(d, j[5]), inv_i = hn::Set(d, i[6]), inv_j = hn::Set(d, j[6]);
+  const Frame<OneLane> f = pair_frame(d, disc(i), disc(j), pair_constants(d, r_i, r_j, inv_i, inv_j), lever, length);
   return ContactGeometry{.nx = hn::GetLane(f.nx),
                          .ny = hn::GetLane(f.ny),
                          .delta = hn::GetLane(f.delta),
@@ -66,13 +66,14 @@ ContactGeometry DiscDiscGeometry(const double* i, const double* j, RollingLever 
                          .dvy = hn::GetLane(f.dvy),
                          .omega_i = hn::GetLane(f.omega_i),
                          .omega_j = hn::GetLane(f.omega_j),
-                         .m_eff = hn::GetLane(f.m_eff),
+                         .m_eff = hn::GetLane(effective_mass(d, inv_i, inv_j)),
                          .lever = hn::GetLane(f.lever)};
 }
 
 double RollingLeverOne(RollingLever lever, double r_i, double r_j, double delta, double length) {
   const OneLane d;
-  return hn::GetLane(lever_arm(d, lever, length, hn::Set(d, r_i), hn::Set(d, r_j), hn::Set(d, delta)));
+  const Vec<OneLane> ri = hn::Set(d, r_i), rj = hn::Set(d, r_j);
+  return hn::GetLane(lever_arm(d, lever, length, ri, rj, effective_radius<OneLane>(ri, rj), hn::Set(d, delta)));
 }
 
 }  // namespace mdem::HWY_NAMESPACE

@@ -17,33 +17,63 @@ HWY_BEFORE_NAMESPACE();
 namespace mdem::HWY_NAMESPACE {
 namespace {
 
-/// The state of the discs cl_side[c, c + lanes) refers to: gathered for a vector, loaded for one
-/// lane (the same values).
+/// The values of `field` at the discs cl_side[c, c + lanes) refers to: gathered for a vector,
+/// loaded for one lane (the same values).
 template <class D>
-HWY_INLINE Disc<D> load_discs(D d, const Particles& s, const std::uint32_t* side, std::size_t c) {
+HWY_INLINE Vec<D> load_side(D d, const aligned_vector<double>& field, const std::uint32_t* side, std::size_t c) {
   if constexpr (hn::MaxLanes(D()) == 1) {
-    const std::uint32_t q = side[c];
-    return {hn::LoadU(d, s.x.data() + q),      hn::LoadU(d, s.y.data() + q),
-            hn::LoadU(d, s.vx.data() + q),     hn::LoadU(d, s.vy.data() + q),
-            hn::LoadU(d, s.omega.data() + q),  hn::LoadU(d, s.radius.data() + q),
-            hn::LoadU(d, s.inv_mass.data() + q)};
+    return hn::LoadU(d, field.data() + side[c]);
   } else {
     const auto q = hn::BitCast(hn::Rebind<std::int64_t, D>(),
                                hn::PromoteTo(hn::Rebind<std::uint64_t, D>(),
                                              hn::LoadU(hn::Rebind<std::uint32_t, D>(), side + c)));
-    return {hn::GatherIndex(d, s.x.data(), q),     hn::GatherIndex(d, s.y.data(), q),
-            hn::GatherIndex(d, s.vx.data(), q),    hn::GatherIndex(d, s.vy.data(), q),
-            hn::GatherIndex(d, s.omega.data(), q), hn::GatherIndex(d, s.radius.data(), q),
-            hn::GatherIndex(d, s.inv_mass.data(), q)};
+    return hn::GatherIndex(d, field.data(), q);
   }
 }
 
-/// The contacts [c, c + lanes) of cl: the discs' state, the law, the results stored.
-template <LawVariant V, class D>
+template <class D>
+HWY_INLINE Disc<D> load_discs(D d, const Particles& s, const std::uint32_t* side, std::size_t c) {
+  return {load_side(d, s.x, side, c), load_side(d, s.y, side, c), load_side(d, s.vx, side, c),
+          load_side(d, s.vy, side, c), load_side(d, s.omega, side, c)};
+}
+
+/// The pair constants of contacts [c, c + lanes) from their discs' radii and masses.
+template <class D>
+HWY_INLINE PairConstants<D> compute_constants(D d, const Particles& s, const ContactList& cl, std::size_t c) {
+  return pair_constants(d, load_side(d, s.radius, cl.i.data(), c), load_side(d, s.radius, cl.j.data(), c),
+                        load_side(d, s.inv_mass, cl.i.data(), c), load_side(d, s.inv_mass, cl.j.data(), c));
+}
+
+/// The same, as the contact list keeps them.
+template <class D>
+HWY_INLINE PairConstants<D> load_constants(D d, const ContactList& cl, std::size_t c) {
+  return {hn::LoadU(d, cl.pair_r_i.data() + c), hn::LoadU(d, cl.pair_r_j.data() + c),
+          hn::LoadU(d, cl.pair_r_eff.data() + c), hn::LoadU(d, cl.pair_root_m.data() + c)};
+}
+
+/// Contacts [begin, end): their pair constants computed and kept (vectors, then one lane).
+template <class D>
+void constants_pass(D d, const Particles& s, ContactList& cl, std::size_t begin, std::size_t end) {
+  const auto store = [&](auto dd, std::size_t c) {
+    const auto k = compute_constants(dd, s, cl, c);
+    hn::StoreU(k.r_i, dd, cl.pair_r_i.data() + c);
+    hn::StoreU(k.r_j, dd, cl.pair_r_j.data() + c);
+    hn::StoreU(k.r_eff, dd, cl.pair_r_eff.data() + c);
+    hn::StoreU(k.root_m, dd, cl.pair_root_m.data() + c);
+  };
+  std::size_t c = begin;
+  for (; c + hn::Lanes(d) <= end; c += hn::Lanes(d)) store(d, c);
+  for (; c < end; ++c) store(OneLane(), c);
+}
+
+/// The contacts [c, c + lanes) of cl: the discs' state, the law, the results stored. Kept: the
+/// pair constants from the contact list (the fast pass), or computed from the discs (the reference).
+template <LawVariant V, bool Kept, class D>
 HWY_INLINE void contact_block(D d, const LawConstants<D>& k, RollingLever lever, double length,
                               const Particles& s, ContactList& cl, std::size_t c) {
+  const PairConstants<D> pc = Kept ? load_constants(d, cl, c) : compute_constants(d, s, cl, c);
   const Frame<D> g =
-      pair_frame(d, load_discs(d, s, cl.i.data(), c), load_discs(d, s, cl.j.data(), c), lever, length);
+      pair_frame(d, load_discs(d, s, cl.i.data(), c), load_discs(d, s, cl.j.data(), c), pc, lever, length);
   Vec<D> u_s = hn::LoadU(d, cl.u_s.data() + c), theta_r = hn::LoadU(d, cl.theta_r.data() + c);
   const Forces<D> f = law<V>(d, k, g, u_s, theta_r);
   hn::StoreU(u_s, d, cl.u_s.data() + c);
@@ -66,17 +96,17 @@ HWY_INLINE void contact_block(D d, const LawConstants<D>& k, RollingLever lever,
 }
 
 /// Contacts [begin, end) in blocks of d's lanes, the rest one by one (the same bits).
-template <LawVariant V, class D>
+template <LawVariant V, bool Kept, class D>
 void contact_pass(D d, const ContactParams& p, const Particles& s, ContactList& cl, std::size_t begin,
                   std::size_t end, double dt) {
   const LawConstants<D> k(d, p, dt);
   const std::size_t lanes = hn::Lanes(d);
   std::size_t c = begin;
-  for (; c + lanes <= end; c += lanes) contact_block<V>(d, k, p.lever, p.rolling_length, s, cl, c);
+  for (; c + lanes <= end; c += lanes) contact_block<V, Kept>(d, k, p.lever, p.rolling_length, s, cl, c);
   if constexpr (hn::MaxLanes(D()) > 1) {
     const OneLane d1;
     const LawConstants<OneLane> k1(d1, p, dt);
-    for (; c < end; ++c) contact_block<V>(d1, k1, p.lever, p.rolling_length, s, cl, c);
+    for (; c < end; ++c) contact_block<V, Kept>(d1, k1, p.lever, p.rolling_length, s, cl, c);
   }
 }
 
@@ -153,12 +183,16 @@ void GatherSlices(Particles& p, const ContactList& cl, std::size_t s0, std::size
 
 void FastPass(const ContactParams& p, LawVariant v, const Particles& s, ContactList& cl,
               std::size_t begin, std::size_t end, double dt) {
-  dispatch_variant(v, [&]<LawVariant V>() { contact_pass<V>(hn::ScalableTag<double>(), p, s, cl, begin, end, dt); });
+  dispatch_variant(v, [&]<LawVariant V>() { contact_pass<V, true>(hn::ScalableTag<double>(), p, s, cl, begin, end, dt); });
+}
+
+void ConstantsPass(const Particles& s, ContactList& cl, std::size_t begin, std::size_t end) {
+  constants_pass(hn::ScalableTag<double>(), s, cl, begin, end);
 }
 
 void ReferencePass(const ContactParams& p, LawVariant v, const Particles& s, ContactList& cl,
                    std::size_t begin, std::size_t end, double dt) {
-  dispatch_variant(v, [&]<LawVariant V>() { contact_pass<V>(OneLane(), p, s, cl, begin, end, dt); });
+  dispatch_variant(v, [&]<LawVariant V>() { contact_pass<V, false>(OneLane(), p, s, cl, begin, end, dt); });
 }
 
 }  // namespace mdem::HWY_NAMESPACE
@@ -176,6 +210,7 @@ namespace mdem {
 
 HWY_EXPORT(FastPass);
 HWY_EXPORT(ReferencePass);
+HWY_EXPORT(ConstantsPass);
 HWY_EXPORT(GatherSlices);
 
 const char* simd_target() {
@@ -274,6 +309,8 @@ void ContactList::gather_in_key_order(const Particles& p) {
   for (auto* v : {&fx, &fy, &fn, &ft, &moment}) v->assign(n, 0.0);
   torque.assign(2 * n, 0.0);
   state.assign(n, 0);
+  for (auto* v : {&pair_r_i, &pair_r_j, &pair_r_eff, &pair_root_m}) v->resize(n);
+  update_pair_constants(p, 0, n);
 
   // gather: per disc, its contacts ordered by partner id. Walking the contacts in key order
   // (lower id, then higher id) and filling first every disc's entries as j (partners of lower id,
@@ -306,6 +343,10 @@ void ContactList::gather_in_key_order(const Particles& p) {
     for (std::uint32_t u = 0; u < slice_width(sl); ++u)
       for (std::size_t k = gather_lanes * sl; k < gather_lanes * (sl + 1); ++k)
         *out++ = k < np && u < gather_start[k + 1] - gather_start[k] ? gather_entry[gather_start[k] + u] : no_entry;
+}
+
+void ContactList::update_pair_constants(const Particles& p, std::size_t begin, std::size_t end) {
+  if (begin < end) HWY_DYNAMIC_DISPATCH(ConstantsPass)(p, *this, begin, end);
 }
 
 std::vector<std::uint32_t> ContactList::contacts_in_key_order() const {

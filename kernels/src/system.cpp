@@ -84,6 +84,7 @@ void System::rebuild() {
     wall_y_build_[w] = walls[w].wall.py;
   }
   stale_ = false;
+  radii_changed_ = false;  // the rebuild computed the pair constants
   growth_since_build_ = 0.0;
   moved2_ = 0.0;
   moved_known_ = true;
@@ -157,7 +158,7 @@ double System::max_displacement2() const {
   const double* xb = x_build_.data();
   const double* yb = y_build_.data();
   double d2 = 0.0;
-#pragma omp parallel for simd reduction(max : d2) schedule(static) if (n > parallel_threshold)
+#pragma omp parallel for reduction(max : d2) schedule(static) if (n > parallel_threshold)
   for (std::ptrdiff_t k = 0; k < n; ++k) {
     const double dx = x[k] - xb[k], dy = y[k] - yb[k];
     d2 = std::max(d2, dx * dx + dy * dy);
@@ -193,6 +194,10 @@ void System::contact_pass(int t, int nt) {
   if (params.kernel == Kernel::reference && t != 0) return;  // one contact at a time, one thread
   const int share = params.kernel == Kernel::reference ? 1 : nt;
   const Block a = thread_block(n_spec, t, share, 8), b = thread_block(n_bound, t, share, 8);
+  if (radii_changed_) {  // each thread its own contacts' constants, before it uses them
+    contacts.update_pair_constants(particles, a.begin, a.end);
+    contacts.update_pair_constants(particles, n_spec + b.begin, n_spec + b.end);
+  }
   pair_forces_block(params.specimen, variant_for(params.specimen), particles, contacts, a.begin, a.end,
                     dt, params.kernel);
   pair_forces_block(params.boundary, variant_for(params.boundary), particles, contacts, n_spec + b.begin,
@@ -226,6 +231,7 @@ void System::compute_forces() {
     const Block b = thread_block(ns, t, nt);
     gather_forces_block(particles, contacts, b.begin, b.end);
   }
+  radii_changed_ = false;
   boundary_forces();
   // the governor times this cycle once integrate() ends it (unless it rebuilt)
   forces_seconds_ = rebuilt ? -1.0 : std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -259,6 +265,7 @@ void System::step() {
       d2 = std::max(d2, leapfrog_block(particles, dt, damping, k0, k1, scope));
     }
   }
+  radii_changed_ = false;
   moved2_ = std::max(d2, d2_held);
   moved_known_ = true;
   ++cycle;

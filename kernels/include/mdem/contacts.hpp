@@ -66,6 +66,12 @@ struct ContactList {
   aligned_vector<double> torque;   // N m, two per contact: torque[2c] on i, torque[2c + 1] on j
                                    // (a gather entry indexes it)
   aligned_vector<std::uint8_t> state;  // ContactState bits
+  // pair constants: what the law needs of the two discs besides their motion (the radii
+  // r_i, r_j, r_i r_j / (r_i + r_j), sqrt(m_eff) in sqrt(kg)), read by the fast pass in place of
+  // four gathers, two divisions and a square root a contact. Set by rebuild() and
+  // rebuild_gather(); after changing radii call update_pair_constants() (System does, on
+  // note_radius_growth()). The reference pass computes them from the discs every time.
+  aligned_vector<double> pair_r_i, pair_r_j, pair_r_eff, pair_root_m;
   // gather (CSR): entries of disc k are gather_entry[gather_start[k] .. gather_start[k+1]),
   // each (contact << 1) | (1 if the disc is j), ordered by partner id
   std::vector<std::uint32_t> gather_start, gather_entry;
@@ -100,6 +106,10 @@ struct ContactList {
   /// Resets the results of the last force pass and rebuilds the gather from the pairs as they
   /// are (i, j, key, n_specimen and the history set directly, e.g. restored from a checkpoint).
   void rebuild_gather(const Particles& p);
+
+  /// Contacts [begin, end): their pair constants again from the discs' radii and masses (the
+  /// same bits as the reference pass computes).
+  void update_pair_constants(const Particles& p, std::size_t begin, std::size_t end);
 
   /// The contacts in increasing key order: for sums that must not depend on the array order
   /// (key_order, or a fresh sort if the pairs were set without rebuild_gather()).

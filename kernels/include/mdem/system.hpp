@@ -73,8 +73,12 @@ class System {
   /// indices. A b that does not fit (other sizes) makes the next force pass rebuild instead.
   void restore_build_state(const BuildState& b);
   /// Tell the system that radii grew by up to dr (m) since the last call (radius-growth
-  /// preparation): the growth uses up skin like a displacement does.
-  void note_radius_growth(double dr) { growth_since_build_ += dr; }
+  /// preparation): the growth uses up skin like a displacement does, and the next force pass
+  /// computes the contacts' pair constants again.
+  void note_radius_growth(double dr) {
+    growth_since_build_ += dr;
+    radii_changed_ = true;
+  }
 
   /// Rebuild if needed, then all forces and torques of the current state.
   void compute_forces();
@@ -131,6 +135,7 @@ class System {
   }
 
   bool stale_ = true;
+  bool radii_changed_ = false;  // the contacts' pair constants are due again (note_radius_growth)
   double growth_since_build_ = 0.0;  // m
   double moved2_ = 0.0;       // m^2, max_displacement2() after the last integrate()
   bool moved_known_ = false;  // moved2_ is that of the current positions
