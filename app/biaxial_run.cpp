@@ -422,6 +422,21 @@ struct RunTimes {
   double wall = 0, preparation = 0, compression = 0;  // s
 };
 
+/// summary.json's "thread_use": how many of this run's timed cycles (those that did not rebuild the
+/// contact list) ran on one thread and on all (`all`), and what a cycle took on each when last
+/// measured, as run.threads = 0's governor chose them; a fixed count says only that.
+toml::table thread_use(const System& sys) {
+  const ThreadGovernor& g = sys.governor();
+  const int all = omp_get_max_threads();
+  if (!sys.params.adapt_threads) return toml::table{{"adaptive", false}, {"all", all}};
+  return toml::table{{"adaptive", true},
+                     {"all", all},
+                     {"cycles_on_1", g.cycles_on(1)},
+                     {"cycles_on_all", g.max_threads() > 1 ? g.cycles_on(g.max_threads()) : 0},
+                     {"seconds_per_cycle_1", g.seconds_per_cycle(1)},
+                     {"seconds_per_cycle_all", g.max_threads() > 1 ? g.seconds_per_cycle(g.max_threads()) : 0.0}};
+}
+
 /// summary.json: the run's numbers (peaks, final ratios, times, the band of the analysis, the
 /// reference assembly, the effective scene), and the last line of the log.
 void write_summary(const OutputFolder& out, const System& sys, const Scene& sc, const RunOptions& opt,
@@ -454,6 +469,7 @@ void write_summary(const OutputFolder& out, const System& sys, const Scene& sc, 
       {"cycles_per_second", cps},
       {"resumed_after_cycle", c_start},
       {"threads", omp_get_max_threads()},
+      {"thread_use", thread_use(sys)},
       {"initial_height_m", start.h0},
       {"initial_area_m2", start.a0},
       {"confining_pressure_pa", p0},
@@ -558,6 +574,7 @@ int run_open_scene(System& sys, const Scene& sc, const RunOptions& opt, bool res
       {"cycles_per_second", cps},
       {"resumed_after_cycle", static_cast<std::int64_t>(ls.cycle)},
       {"threads", omp_get_max_threads()},
+      {"thread_use", thread_use(sys)},
       {"rebuilds", static_cast<std::int64_t>(sys.rebuilds)},
   };
   if (!opt.scene_text.empty()) summary.insert("scene", toml::parse(opt.scene_text));

@@ -11,6 +11,7 @@ double ThreadGovernor::seconds_per_cycle(int threads) const {
 }
 
 void ThreadGovernor::measured(double seconds) {
+  ++cycles_on_[current_ == 1 ? 0 : 1];
   if (max_ == 1) return;
   seconds_ += seconds;
   ++cycles_;

@@ -105,6 +105,8 @@ class ThreadGovernor {
   void measured(double seconds);
   /// Seconds per cycle last measured with 1 and with max_threads threads (0: not yet).
   [[nodiscard]] double seconds_per_cycle(int threads) const;
+  /// Cycles timed on 1 and on max_threads threads so far (what the count was, cycle by cycle).
+  [[nodiscard]] std::int64_t cycles_on(int threads) const { return cycles_on_[threads == 1 ? 0 : 1]; }
 
  private:
   int max_ = 1, current_ = 1;
@@ -114,6 +116,7 @@ class ThreadGovernor {
   double seconds_ = 0.0;      // their time
   std::int64_t windows_ = 0;  // windows of the count in use since the last probe
   double per_cycle_[2] = {0.0, 0.0};  // s, with 1 thread and with max_ threads
+  std::int64_t cycles_on_[2] = {0, 0};  // cycles timed with 1 thread and with max_ threads
 };
 
 }  // namespace mdem
