@@ -294,6 +294,62 @@ TEST(ContactsKernels, ReferenceAgreesWithFast) {
   }
 }
 
+TEST(ContactsKernels, PairConstantsFollowRadiusGrowth) {
+  // The fast pass reads each pair's radii, effective radius and sqrt(m_eff) from the contact
+  // list (set at rebuild); the reference computes them from the discs. While the radii grow by
+  // 1e-4 a cycle (noted with note_radius_growth, as the preparation does), the two stay
+  // bit-identical over cycles that do not rebuild; the same growth left unnoted is seen by the
+  // reference only.
+  const Threads one(1);
+  BoxSpec spec;
+  spec.nx = 20;
+  spec.ny = 15;
+  spec.seed = 5;
+  spec.side_walls = false;
+  spec.lid_speed = 0.2;
+  System ref = make_box(spec);
+  ref.params.kernel = Kernel::reference;
+  System fast = ref;
+  fast.params.kernel = Kernel::fast;
+  const auto grow = [](System& s, bool note) {
+    double r_max = 0.0;
+    for (double& r : s.particles.radius) {
+      r *= 1.0 + 1e-4;
+      r_max = std::max(r_max, r);
+    }
+    if (note) s.note_radius_growth(1e-4 * r_max);
+  };
+  const auto same_forces = [](const System& a, const System& b) {
+    for (std::size_t k = 0; k < a.particles.size(); ++k)
+      if (!same_bits(a.particles.fx[k], b.particles.fx[k]) || !same_bits(a.particles.torque[k], b.particles.torque[k]))
+        return false;
+    return true;
+  };
+  std::uint64_t without_rebuild = 0;
+  for (int n = 0; n < 60; ++n) {
+    grow(ref, true);
+    grow(fast, true);
+    const std::uint64_t r0 = fast.rebuilds;
+    ref.compute_forces();
+    fast.compute_forces();
+    without_rebuild += fast.rebuilds == r0 ? 1 : 0;
+    ASSERT_TRUE(same_forces(ref, fast)) << "cycle " << n;
+    ref.integrate();
+    fast.integrate();
+  }
+  EXPECT_GT(without_rebuild, 20u);
+  // unnoted: the fast pass keeps the old constants (a force pass without a rebuild)
+  ref.compute_forces();
+  fast.compute_forces();
+  grow(ref, false);
+  grow(fast, false);
+  const std::uint64_t r0 = fast.rebuilds;
+  ref.compute_forces();
+  fast.compute_forces();
+  ASSERT_EQ(fast.rebuilds, r0);
+  EXPECT_FALSE(same_forces(ref, fast));
+}
+
 TEST(ContactsKernels, EverySimdTargetGivesTheSameBits) {
   // The law runs on the widest SIMD target the CPU supports (runtime dispatch): a run must not
   // depend on which. Every target with fused multiply-adds (AVX2, AVX-512) runs 300 cycles of the
