@@ -68,7 +68,9 @@ if(MDEM_WITH_VTK AND NOT MDEM_SANITIZE)
 endif()
 
 # The kernels as a library: cmake --install gives a CMake package that an outside project builds
-# against (tests/install/). A sanitized build's libraries need the sanitizers at the consumer's link.
+# against (tests/install/). A sanitized build's libraries need the sanitizers at the consumer's link,
+# and the consumer is built with the project's compiler: the libraries' OpenMP runtime (libgomp for
+# g++, libomp for clang) is the one the consumer's find_dependency(OpenMP) must find.
 set(_mdem_consumer_flags "")
 if(MDEM_SANITIZE)
   set(_mdem_consumer_flags "-fsanitize=address,undefined")
@@ -76,4 +78,4 @@ endif()
 add_test(NAME install.OutsideProjectBuildsAgainstThePackage
          COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install-check "-DFLAGS=${_mdem_consumer_flags}"
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
+                 -DCXX=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.cmake)
