@@ -84,6 +84,13 @@ std::string first_difference(const System& a, const System& b) {
   return {};
 }
 
+// One cycle as compute_forces() then integrate(): the bits of System::step(), with the contacts'
+// fn, ft, moment and state stored (step() stores the forces only), for the cycles a test reads.
+void measured_cycle(System& s) {
+  s.compute_forces();
+  s.integrate();
+}
+
 // Counts of what the run exercised, so that a pass means something.
 struct Exercise {
   std::size_t touching = 0, sliding = 0, rolling_slip = 0, boundary_touching = 0, wall_touching = 0;
@@ -131,9 +138,10 @@ TEST(ContactsDeterminism, HistorySurvivesRebuildReorderAndSkin) {
   const int cycles = 2000;
   for (int n = 0; n < cycles; ++n) {
     every.invalidate();
-    base.step();
-    for (System* s : runs) s->step();
-    if (n % 100 == 99 || n == cycles - 1) {
+    measured_cycle(base);  // its contacts' states are read every cycle
+    const bool compared = n % 100 == 99 || n == cycles - 1;
+    for (System* s : runs) compared ? measured_cycle(*s) : s->step();
+    if (compared) {
       for (int r = 0; r < 4; ++r) {
         const std::string diff = first_difference(base, *runs[r]);
         ASSERT_TRUE(diff.empty()) << names[r] << ", cycle " << n + 1 << ": " << diff;
@@ -175,11 +183,13 @@ TEST(ContactsDeterminism, OneThreadEqualsTwoThreads) {
   const int cycles = 10000;
   {
     const Threads t(1);
-    for (int n = 0; n < cycles; ++n) one.step();
+    for (int n = 0; n + 1 < cycles; ++n) one.step();
+    measured_cycle(one);
   }
   {
     const Threads t(2);
-    for (int n = 0; n < cycles; ++n) two.step();
+    for (int n = 0; n + 1 < cycles; ++n) two.step();
+    measured_cycle(two);
   }
   const std::string diff = first_difference(one, two);
   EXPECT_TRUE(diff.empty()) << diff;
@@ -379,7 +389,8 @@ TEST(ContactsKernels, EverySimdTargetGivesTheSameBits) {
     hwy::SetSupportedTargetsForTest(target);
     const bool fma = target <= HWY_AVX2;  // x86: lower bits are wider targets
     System s = start;
-    for (int n = 0; n < (fma ? 300 : 1); ++n) s.step();
+    for (int n = 0; n + 1 < (fma ? 300 : 1); ++n) s.step();
+    measured_cycle(s);
     if (target == targets.front()) {
       best = s;
       ++fma_targets;
@@ -394,7 +405,7 @@ TEST(ContactsKernels, EverySimdTargetGivesTheSameBits) {
     }
     System ref = start;
     hwy::SetSupportedTargetsForTest(targets.front());
-    ref.step();
+    measured_cycle(ref);
     const ContactList &a = ref.contacts, &b = s.contacts;
     ASSERT_EQ(a.size(), b.size());
     for (std::size_t c = 0; c < a.size(); ++c) {

@@ -7,8 +7,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
+#include "mdem/stress.hpp"
 #include "mdem/system.hpp"
 #include "packing_support.hpp"
 
@@ -64,6 +66,28 @@ TEST(SystemCycle, StepGivesTheBitsOfComputeForcesThenIntegrate) {
     EXPECT_GT(fused.rebuilds, 10u) << "the lid made the discs move: rebuilds were exercised";
     EXPECT_EQ(fused.cycle, 1500u);
   }
+}
+
+TEST(SystemCycle, StepStoresTheForcesOnlyAndTheMeasuresSayIt) {
+  // step() leaves the contacts' fn, ft, moment and state as the last compute_forces() stored
+  // them; a measure taken then is refused by name, and one compute_forces() makes them current
+  // (the values of a step-by-step run's pass in the same cycle).
+  System s = make_box(squeezed_box());
+  for (int n = 0; n < 50; ++n) s.step();
+  System measured = s;
+  ASSERT_FALSE(s.contacts.measured);
+  try {
+    (void)pair_stress(s.particles, s.contacts, 0, s.contacts.size(), 1.0);
+    FAIL() << "pair_stress after step() did not throw";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("pair_stress"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("System::step"), std::string::npos) << e.what();
+  }
+  measured.compute_forces();
+  ASSERT_TRUE(measured.contacts.measured);
+  const StressResult r = pair_stress(measured.particles, measured.contacts, 0, measured.contacts.size(), 1.0);
+  EXPECT_GT(measured.contacts.touching_count(0, measured.contacts.size()), 100u);
+  EXPECT_GT(r.sigma(1, 1), 0.0) << "the lid squeezes the packing (compression positive)";
 }
 
 TEST(SystemCycle, AdaptedThreadCountsGiveTheBitsOfOneThread) {

@@ -130,6 +130,7 @@ Eigen::Matrix2d tensor(double xx, double xy, double yx, double yy) {
 }  // namespace
 
 Frame capture_frame(const System& sys) {
+  require_measured(sys.contacts, "capture_frame");
   const Particles& p = sys.particles;
   const std::size_t n = p.size();
   Frame f;
@@ -417,6 +418,7 @@ std::vector<BandStress> band_stresses(const Frame& f, std::span<const double> ar
 }
 
 std::vector<ContactRecord> contact_records(const System& sys) {
+  require_measured(sys.contacts, "contact_records");
   const Particles& p = sys.particles;
   const ContactList& cl = sys.contacts;
   std::vector<ContactRecord> out;

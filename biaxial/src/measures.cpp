@@ -62,6 +62,7 @@ double specimen_area(const System& sys) {
 }
 
 BiaxialMeasures measure_biaxial(const System& sys) {
+  require_measured(sys.contacts, "measure_biaxial");
   BiaxialMeasures m;
   const Particles& p = sys.particles;
   const ContactList& cl = sys.contacts;
@@ -128,6 +129,7 @@ BiaxialMeasures measure_biaxial(const System& sys) {
 }
 
 AssemblyStats assembly_stats(const System& sys) {
+  require_measured(sys.contacts, "assembly_stats");
   const Particles& p = sys.particles;
   const ContactList& cl = sys.contacts;
   AssemblyStats st;

@@ -40,6 +40,7 @@ void attach_membranes(System& sys, const MembraneSpec& m) {
 }
 
 void calibrate_membrane_offsets(System& sys) {
+  require_measured(sys.contacts, "calibrate_membrane_offsets");
   const Particles& p = sys.particles;
   const ContactList& cl = sys.contacts;
   for (MembraneChain& m : sys.membranes) {

@@ -9,6 +9,7 @@
 namespace mdem {
 
 OpenMeasures measure_open(const System& sys) {
+  require_measured(sys.contacts, "measure_open");
   const Particles& p = sys.particles;
   const ContactList& cl = sys.contacts;
   OpenMeasures m;

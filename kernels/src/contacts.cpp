@@ -68,7 +68,7 @@ void constants_pass(D d, const Particles& s, ContactList& cl, std::size_t begin,
 
 /// The contacts [c, c + lanes) of cl: the discs' state, the law, the results stored. Kept: the
 /// pair constants from the contact list (the fast pass), or computed from the discs (the reference).
-template <LawVariant V, bool Kept, class D>
+template <LawVariant V, bool Kept, Store S, class D>
 HWY_INLINE void contact_block(D d, const LawConstants<D>& k, RollingLever lever, double length,
                               const Particles& s, ContactList& cl, std::size_t c) {
   const PairConstants<D> pc = Kept ? load_constants(d, cl, c) : compute_constants(d, s, cl, c);
@@ -78,13 +78,14 @@ HWY_INLINE void contact_block(D d, const LawConstants<D>& k, RollingLever lever,
   const Forces<D> f = law<V>(d, k, g, u_s, theta_r);
   hn::StoreU(u_s, d, cl.u_s.data() + c);
   hn::StoreU(theta_r, d, cl.theta_r.data() + c);
-  hn::StoreU(f.fn, d, cl.fn.data() + c);
-  hn::StoreU(f.ft, d, cl.ft.data() + c);
-  hn::StoreU(f.moment, d, cl.moment.data() + c);
   // force on j: N n + T t, t = (-n_y, n_x)
   hn::StoreU(hn::MulSub(f.fn, g.nx, hn::Mul(f.ft, g.ny)), d, cl.fx.data() + c);
   hn::StoreU(hn::MulAdd(f.fn, g.ny, hn::Mul(f.ft, g.nx)), d, cl.fy.data() + c);
   hn::StoreInterleaved2(f.torque_i, f.torque_j, d, cl.torque.data() + 2 * c);
+  if constexpr (S == Store::forces) return;
+  hn::StoreU(f.fn, d, cl.fn.data() + c);
+  hn::StoreU(f.ft, d, cl.ft.data() + c);
+  hn::StoreU(f.moment, d, cl.moment.data() + c);
   const hn::Rebind<std::uint64_t, D> du64;
   const auto bit = [&](Mask<D> m, std::uint64_t value) {
     return hn::IfThenElseZero(hn::RebindMask(du64, m), hn::Set(du64, value));
@@ -96,17 +97,17 @@ HWY_INLINE void contact_block(D d, const LawConstants<D>& k, RollingLever lever,
 }
 
 /// Contacts [begin, end) in blocks of d's lanes, the rest one by one (the same bits).
-template <LawVariant V, bool Kept, class D>
+template <LawVariant V, bool Kept, Store S, class D>
 void contact_pass(D d, const ContactParams& p, const Particles& s, ContactList& cl, std::size_t begin,
                   std::size_t end, double dt) {
   const LawConstants<D> k(d, p, dt);
   const std::size_t lanes = hn::Lanes(d);
   std::size_t c = begin;
-  for (; c + lanes <= end; c += lanes) contact_block<V, Kept>(d, k, p.lever, p.rolling_length, s, cl, c);
+  for (; c + lanes <= end; c += lanes) contact_block<V, Kept, S>(d, k, p.lever, p.rolling_length, s, cl, c);
   if constexpr (hn::MaxLanes(D()) > 1) {
     const OneLane d1;
     const LawConstants<OneLane> k1(d1, p, dt);
-    for (; c < end; ++c) contact_block<V, Kept>(d1, k1, p.lever, p.rolling_length, s, cl, c);
+    for (; c < end; ++c) contact_block<V, Kept, S>(d1, k1, p.lever, p.rolling_length, s, cl, c);
   }
 }
 
@@ -182,8 +183,12 @@ void GatherSlices(Particles& p, const ContactList& cl, std::size_t s0, std::size
 }
 
 void FastPass(const ContactParams& p, LawVariant v, const Particles& s, ContactList& cl,
-              std::size_t begin, std::size_t end, double dt) {
-  dispatch_variant(v, [&]<LawVariant V>() { contact_pass<V, true>(hn::ScalableTag<double>(), p, s, cl, begin, end, dt); });
+              std::size_t begin, std::size_t end, double dt, Store store) {
+  const hn::ScalableTag<double> d;
+  dispatch_variant(v, [&]<LawVariant V>() {
+    if (store == Store::all) contact_pass<V, true, Store::all>(d, p, s, cl, begin, end, dt);
+    else contact_pass<V, true, Store::forces>(d, p, s, cl, begin, end, dt);
+  });
 }
 
 void ConstantsPass(const Particles& s, ContactList& cl, std::size_t begin, std::size_t end) {
@@ -192,7 +197,7 @@ void ConstantsPass(const Particles& s, ContactList& cl, std::size_t begin, std::
 
 void ReferencePass(const ContactParams& p, LawVariant v, const Particles& s, ContactList& cl,
                    std::size_t begin, std::size_t end, double dt) {
-  dispatch_variant(v, [&]<LawVariant V>() { contact_pass<V, false>(OneLane(), p, s, cl, begin, end, dt); });
+  dispatch_variant(v, [&]<LawVariant V>() { contact_pass<V, false, Store::all>(OneLane(), p, s, cl, begin, end, dt); });
 }
 
 }  // namespace mdem::HWY_NAMESPACE
@@ -203,6 +208,8 @@ HWY_AFTER_NAMESPACE();
 
 #include <algorithm>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 
 #include "mdem/threading.hpp"
 
@@ -363,15 +370,23 @@ std::size_t ContactList::touching_count(std::size_t begin, std::size_t end) cons
 }
 
 void pair_forces_block(const ContactParams& p, LawVariant v, const Particles& parts, ContactList& cl,
-                       std::size_t begin, std::size_t end, double dt, Kernel kernel) {
+                       std::size_t begin, std::size_t end, double dt, Kernel kernel, Store store) {
   if (begin >= end) return;
   if (kernel == Kernel::reference) HWY_DYNAMIC_DISPATCH(ReferencePass)(p, v, parts, cl, begin, end, dt);
-  else HWY_DYNAMIC_DISPATCH(FastPass)(p, v, parts, cl, begin, end, dt);
+  else HWY_DYNAMIC_DISPATCH(FastPass)(p, v, parts, cl, begin, end, dt, store);
+}
+
+void require_measured(const ContactList& cl, const char* who) {
+  if (!cl.measured)
+    throw std::logic_error(std::string(who) + ": the contacts' normal and shear forces, moments and states are "
+                           "not those of the last force pass (System::step stores the forces only; measure "
+                           "after System::compute_forces)");
 }
 
 void pair_forces(const ContactParams& p, LawVariant v, const Particles& parts, ContactList& cl,
                  std::size_t begin, std::size_t end, double dt, Kernel kernel) {
   if (begin >= end) return;
+  cl.measured = true;
   if (kernel == Kernel::reference) {
     pair_forces_block(p, v, parts, cl, begin, end, dt, kernel);
     return;

@@ -91,6 +91,7 @@ NonFinite first_non_finite(const System& s) {
 }
 
 double elastic_energy(const System& s) {
+  require_measured(s.contacts, "elastic_energy");
   const Particles& p = s.particles;
   const ContactList& cl = s.contacts;
   double e = 0.0;

@@ -8,6 +8,7 @@ namespace mdem {
 
 std::vector<DiscStress> disc_stress_sums(const Particles& p, const ContactList& cl,
                                          const WallContacts& wc) {
+  require_measured(cl, "disc_stress_sums");
   std::vector<DiscStress> out(p.size());
   const auto np = static_cast<std::ptrdiff_t>(p.size());
 #pragma omp parallel for schedule(static) if (np > parallel_threshold)
@@ -59,6 +60,7 @@ StressResult set_stress(const std::vector<DiscStress>& sums, const std::vector<s
 
 StressResult pair_stress(const Particles& p, const ContactList& cl, std::size_t begin,
                          std::size_t end, double volume) {
+  require_measured(cl, "pair_stress");
   StressResult r;
   for (std::size_t c = begin; c < end; ++c) {
     if (!(cl.state[c] & ContactState::touching)) continue;

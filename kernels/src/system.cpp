@@ -188,7 +188,7 @@ int System::team() {
   return governor_.threads();
 }
 
-void System::contact_pass(int t, int nt) {
+void System::contact_pass(int t, int nt, Store store) {
   const double dt = params.dt;
   const std::size_t n_spec = contacts.n_specimen, n_bound = contacts.size() - n_spec;
   if (params.kernel == Kernel::reference && t != 0) return;  // one contact at a time, one thread
@@ -199,9 +199,9 @@ void System::contact_pass(int t, int nt) {
     contacts.update_pair_constants(particles, n_spec + b.begin, n_spec + b.end);
   }
   pair_forces_block(params.specimen, variant_for(params.specimen), particles, contacts, a.begin, a.end,
-                    dt, params.kernel);
+                    dt, params.kernel, store);
   pair_forces_block(params.boundary, variant_for(params.boundary), particles, contacts, n_spec + b.begin,
-                    n_spec + b.end, dt, params.kernel);
+                    n_spec + b.end, dt, params.kernel, store);
 }
 
 void System::boundary_forces() {
@@ -226,12 +226,13 @@ void System::compute_forces() {
 #pragma omp parallel if (threaded()) num_threads(team())
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-    contact_pass(t, nt);
+    contact_pass(t, nt, Store::all);
 #pragma omp barrier
     const Block b = thread_block(ns, t, nt);
     gather_forces_block(particles, contacts, b.begin, b.end);
   }
   radii_changed_ = false;
+  contacts.measured = true;
   boundary_forces();
   // the governor times this cycle once integrate() ends it (unless it rebuilt)
   forces_seconds_ = rebuilt ? -1.0 : std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -247,11 +248,13 @@ void System::step() {
   const LeapfrogScope scope{held_.data(), x_build_.data(), y_build_.data()};
   const int threads = threaded() ? team() : 1;
   BlockQueue blocks((ns + slices_per_block - 1) / slices_per_block, threads);
+  // nothing measures a step's contacts: the fast pass stores their forces only (the reference all)
+  const Store store = params.kernel == Kernel::fast ? Store::forces : Store::all;
   double d2 = 0.0, d2_held = 0.0;
 #pragma omp parallel if (threads > 1) num_threads(threads) reduction(max : d2)
   {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-    contact_pass(t, nt);
+    contact_pass(t, nt, store);
 #pragma omp barrier
     // thread 0 first: the discs walls and membranes act on (their forces, the boundary forces,
     // their step, the walls' step), while the others start on the rest
@@ -266,6 +269,7 @@ void System::step() {
     }
   }
   radii_changed_ = false;
+  contacts.measured = store == Store::all;
   moved2_ = std::max(d2, d2_held);
   moved_known_ = true;
   ++cycle;

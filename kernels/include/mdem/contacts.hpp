@@ -48,6 +48,11 @@ constexpr std::uint64_t contact_key(std::uint32_t id_a, std::uint32_t id_b) {
 
 enum class Kernel : std::uint8_t { reference, fast };
 
+/// What a force pass stores: everything (`all`), or only what the cycle itself needs
+/// (`forces`: fx, fy, torque and the springs u_s, theta_r; not fn, ft, moment, state, which only
+/// the measures read). System::step(), whose cycles nothing measures, stores `forces`.
+enum class Store : std::uint8_t { all, forces };
+
 /// Contact state bits.
 enum ContactState : std::uint8_t { touching = 1, sliding = 2, rolling_slip = 4 };
 
@@ -66,6 +71,9 @@ struct ContactList {
   aligned_vector<double> torque;   // N m, two per contact: torque[2c] on i, torque[2c + 1] on j
                                    // (a gather entry indexes it)
   aligned_vector<std::uint8_t> state;  // ContactState bits
+  // whether fn, ft, moment and state are those of the last force pass (not after System::step,
+  // which stores the forces only); the measures refuse them otherwise (require_measured)
+  bool measured = true;
   // pair constants: what the law needs of the two discs besides their motion (the radii
   // r_i, r_j, r_i r_j / (r_i + r_j), sqrt(m_eff) in sqrt(kg)), read by the fast pass in place of
   // four gathers, two divisions and a square root a contact. Set by rebuild() and
@@ -134,9 +142,15 @@ const char* simd_target();
 /// threads. They give the same bits.
 void pair_forces(const ContactParams& p, LawVariant v, const Particles& parts, ContactList& cl,
                  std::size_t begin, std::size_t end, double dt, Kernel kernel);
-/// The same on the calling thread only (inside a parallel region: each thread its own block).
+/// The same on the calling thread only (inside a parallel region: each thread its own block);
+/// Store::forces leaves fn, ft, moment and state as they were (the fast kernel only; the caller
+/// keeps cl.measured).
 void pair_forces_block(const ContactParams& p, LawVariant v, const Particles& parts, ContactList& cl,
-                       std::size_t begin, std::size_t end, double dt, Kernel kernel);
+                       std::size_t begin, std::size_t end, double dt, Kernel kernel, Store store = Store::all);
+
+/// Throws std::logic_error naming `who` unless cl's fn, ft, moment and state are those of its last
+/// force pass (measure after System::compute_forces(), not after System::step()).
+void require_measured(const ContactList& cl, const char* who);
 
 /// Particle-wise gather: fx, fy, torque of every disc set to the sum over its contacts.
 void gather_forces(Particles& parts, const ContactList& cl);

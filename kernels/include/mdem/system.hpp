@@ -84,7 +84,9 @@ class System {
   void compute_forces();
   /// Leapfrog step and boundary kinematics.
   void integrate();
-  /// compute_forces() + integrate() in one pass over the discs: the same bits.
+  /// compute_forces() + integrate() in one pass over the discs: the same bits. The fast kernel
+  /// stores the contacts' forces only: their fn, ft, moment and state stay those of the last
+  /// compute_forces() (contacts.measured false until the next).
   void step();
 
   /// Force along the wall's inward normal that the discs exert on wall w (N per m), contacts only.
@@ -113,7 +115,7 @@ class System {
   /// The threads of this cycle's parallel regions.
   [[nodiscard]] int team();
   /// The contact pass of thread t of nt (a static block of each pair class).
-  void contact_pass(int t, int nt);
+  void contact_pass(int t, int nt, Store store);
   /// Walls, membrane links and pressure, the end loads and the membranes' damping (serial).
   void boundary_forces();
   /// The held discs' cycle after the contact pass (with `gather`: their forces and the boundary
