@@ -422,9 +422,10 @@ struct RunTimes {
   double wall = 0, preparation = 0, compression = 0;  // s
 };
 
-/// summary.json's "thread_use": how many of this run's timed cycles (those that did not rebuild the
-/// contact list) ran on one thread and on all (`all`), and what a cycle took on each when last
-/// measured, as run.threads = 0's governor chose them; a fixed count says only that.
+/// summary.json's "thread_use": how many of this run's timed cycles (the preparation's too, when it
+/// prepared; not those that rebuilt the contact list) ran on one thread and on all (`all`), and
+/// what a cycle took on each when last measured, as run.threads = 0's governor chose them; a fixed
+/// count says only that.
 toml::table thread_use(const System& sys) {
   const ThreadGovernor& g = sys.governor();
   const int all = omp_get_max_threads();

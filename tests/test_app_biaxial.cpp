@@ -157,14 +157,32 @@ TEST(BiaxialRun, OneAndTwoThreadsGiveBitIdenticalRuns) {
                                "--set", "loading.cycles=3000", "--set", "run.cache=" + (dir / "cache").string()},
                               dir, test::shell("MDEM_PARALLEL_THRESHOLD=0"));
     EXPECT_EQ(r.code, 0) << r.err;
+    // summary.json says how the threads were used: a fixed count, or the adapted one's cycles
+    const toml::table summary = read_flat_json(out / "summary.json");
+    const toml::node_view use = summary["thread_use"];
+    EXPECT_EQ(use["adaptive"].value_or(true), threads == 0) << threads;
+    if (threads == 0) {
+      const auto on1 = use["cycles_on_1"].value_or(std::int64_t{-1}), on2 = use["cycles_on_all"].value_or(std::int64_t{-1});
+      EXPECT_GE(use["all"].value_or(0), 1);
+      if (use["all"].value_or(0) > 1) {
+        EXPECT_GT(on1, 0) << "the governor tried one thread";
+        EXPECT_GT(on2, 0) << "and all";
+      }
+      // the preparation's and the compression's cycles, not those that rebuilt
+      EXPECT_LE(on1 + on2, summary["cycles"].value_or(std::int64_t{0}) + summary["preparation_cycles"].value_or(std::int64_t{0}));
+      EXPECT_GT(use["seconds_per_cycle_1"].value_or(0.0), 0.0);
+    }
     return std::pair{slurp(out / "history.csv"), slurp(out / "final.state")};
   };
   const auto one = run(1);
   fs::remove_all(dir / "cache");  // the second prepares its own reference assembly too
   const auto two = run(2);
+  const auto adapted = run(0);  // on the second's cached assembly
   EXPECT_FALSE(one.first.empty());
   EXPECT_EQ(one.first, two.first);    // history.csv
   EXPECT_EQ(one.second, two.second);  // final.state
+  EXPECT_EQ(one.first, adapted.first);
+  EXPECT_EQ(one.second, adapted.second);
   fs::remove_all(dir);
 }
 
