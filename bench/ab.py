@@ -5,8 +5,10 @@ each run only when the machine is otherwise quiet (bench/run_quiet.py's rule).
 The VM drifts by up to 40 % within minutes, and other people's jobs come and go: so, per
 benchmark and round, A then B (then C ...), each with --reps repetitions, each retried (up to
 --tries) while other processes used more than --quiet cores during it; every repetition of the
-least disturbed try is kept with its `other_cpu`. Prints, per benchmark, each binary's median with
-its min-max over all rounds and the ratio of the medians to the first binary; --out PREFIX writes
+least disturbed try is kept with its `other_cpu`. The binaries' order rotates from round to round.
+Prints, per benchmark, each binary's median with its min-max over all rounds, the ratio of the
+medians to the first binary and, in brackets, the median of the per-round ratios (each round's
+runs are close in time, so the machine's drift cancels in them); --out PREFIX writes
 PREFIX-<label>.json (Google Benchmark JSON, every repetition) for bench/record.py:
 
   bench/ab.py OLD/mdem_bench NEW/mdem_bench --filter '^BM_biaxial_cycle' [--rounds 3] [--reps 3]
@@ -54,9 +56,12 @@ def main():
     common = [n for n in names(a.exes[0], a.filter) if all(n in names(e, a.filter) for e in a.exes[1:])]
     kept = {lab: None for lab in labels}
     times = {}  # (name, label) -> [s]
+    per_round = {}  # (name, label, round) -> median s of that round's repetitions
     for r in range(a.rounds):
         for name in common:
-            for exe, lab in zip(a.exes, labels):
+            # the order rotates from round to round, so that no binary always runs first
+            pairs = list(zip(a.exes, labels))
+            for exe, lab in pairs[r % len(pairs):] + pairs[:r % len(pairs)]:
                 best = None
                 for attempt in range(1, a.tries + 1):
                     wait_quiet(a.quiet, a.max_wait)
@@ -72,6 +77,7 @@ def main():
                     b["other_cpu"] = round(other, 3)
                     b["ab_round"] = r
                 times.setdefault((name, lab), []).extend(b["real_time"] * UNIT_S[b["time_unit"]] for b in its)
+                per_round[(name, lab, r)] = statistics.median(b["real_time"] * UNIT_S[b["time_unit"]] for b in its)
                 if kept[lab] is None:
                     kept[lab] = data
                     kept[lab]["benchmarks"] = its
@@ -80,13 +86,18 @@ def main():
                 print("round %d %-60s %-10s %.4g ms (other %.2f cores)" % (
                     r + 1, name[:60], lab, 1e3 * statistics.median(b["real_time"] * UNIT_S[b["time_unit"]] for b in its),
                     other), file=sys.stderr, flush=True)
+    # ratio columns: the ratio of the medians, and in brackets the median of the rounds' own
+    # ratios (each round's binaries ran minutes apart at most: the machine's drift cancels)
     print("| benchmark | " + " | ".join(labels) + " | " + " | ".join("%s/%s" % (l, labels[0]) for l in labels[1:]) + " |")
     print("|---|" + "---|" * (2 * len(labels) - 1))
     for name in common:
         meds = [statistics.median(times[(name, l)]) for l in labels]
         cells = ["%.4g ms (%.4g–%.4g)" % (1e3 * m, 1e3 * min(times[(name, l)]), 1e3 * max(times[(name, l)]))
                  for m, l in zip(meds, labels)]
-        print("| %s | %s | %s |" % (name, " | ".join(cells), " | ".join("%.3f" % (m / meds[0]) for m in meds[1:])))
+        paired = [statistics.median(per_round[(name, l, r)] / per_round[(name, labels[0], r)] for r in range(a.rounds))
+                  for l in labels[1:]]
+        print("| %s | %s | %s |" % (name, " | ".join(cells),
+                                    " | ".join("%.3f (%.3f)" % (m / meds[0], q) for m, q in zip(meds[1:], paired))))
     if a.out:
         os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
         for lab, data in kept.items():
