@@ -419,7 +419,7 @@ Resumed resume_state(System& sys, const Scene& sc, const RunOptions& opt) {
 }
 
 struct RunTimes {
-  double wall = 0, preparation = 0, compression = 0;  // s
+  double wall = 0, preparation = 0, compression = 0, analysis = 0;  // s
 };
 
 /// summary.json's "thread_use": how many of this run's timed cycles (the preparation's too, when it
@@ -468,6 +468,12 @@ void write_summary(const OutputFolder& out, const System& sys, const Scene& sc, 
       {"preparation_seconds", times.preparation},
       {"compression_seconds", times.compression},
       {"cycles_per_second", cps},
+      {"compression_time_in", toml::table{{"measured_cycles_s", res.measured_seconds},
+                                          {"snapshots_s", res.snapshot_seconds},
+                                          {"checkpoints_s", res.after_cycle_seconds},
+                                          {"rebuilds_s", res.rebuild_seconds},
+                                          {"rebuilds", static_cast<std::int64_t>(res.rebuilds)}}},
+      {"analysis_seconds", times.analysis},
       {"resumed_after_cycle", c_start},
       {"threads", omp_get_max_threads()},
       {"thread_use", thread_use(sys)},
@@ -667,7 +673,8 @@ int run_in_folder(System& sys, const Scene& sc, const RunOptions& opt, const Par
   if (sc.analysis.enabled && sys.walls.size() >= 2) {
     const auto t_an = Clock::now();
     an = analyse_run(out.dir(), sc.analysis, [&](const std::string& line) { log(line); });
-    log(format("analysis: %.1f s", seconds_since(t_an)));
+    times.analysis = seconds_since(t_an);
+    log(format("analysis: %.1f s", times.analysis));
   }
   write_summary(out, sys, sc, opt, ls, s, res, an, times, log);
   // the run is complete: its checkpoint is of no more use

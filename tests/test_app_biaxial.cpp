@@ -172,6 +172,18 @@ TEST(BiaxialRun, OneAndTwoThreadsGiveBitIdenticalRuns) {
       EXPECT_LE(on1 + on2, summary["cycles"].value_or(std::int64_t{0}) + summary["preparation_cycles"].value_or(std::int64_t{0}));
       EXPECT_GT(use["seconds_per_cycle_1"].value_or(0.0), 0.0);
     }
+    // where the compression's time went: parts of it, each no more than the whole
+    const toml::node_view in = summary["compression_time_in"];
+    const double whole = summary["compression_seconds"].value_or(-1.0);
+    const double measured = in["measured_cycles_s"].value_or(-1.0), snaps = in["snapshots_s"].value_or(-1.0);
+    EXPECT_GE(snaps, 0.0);
+    EXPECT_GE(measured, snaps) << "the snapshots are taken in measured cycles";
+    EXPECT_LE(measured + in["checkpoints_s"].value_or(-1.0), whole);
+    EXPECT_GE(in["checkpoints_s"].value_or(-1.0), 0.0);
+    EXPECT_GT(in["rebuilds_s"].value_or(-1.0), 0.0);
+    EXPECT_LE(in["rebuilds_s"].value_or(-1.0), whole);
+    EXPECT_GT(in["rebuilds"].value_or(std::int64_t{0}), 0);
+    EXPECT_LE(in["rebuilds"].value_or(std::int64_t{0}), summary["rebuilds"].value_or(std::int64_t{0}));
     return std::pair{slurp(out / "history.csv"), slurp(out / "final.state")};
   };
   const auto one = run(1);

@@ -144,6 +144,8 @@ CompressionResult run_compression(System& sys, const Scene& sc, CompressionState
   res.steps = loading.n_steps();
   const std::int64_t c_start = s.cycle;
   const auto t_comp = Clock::now();
+  const double rebuild_s0 = sys.rebuild_seconds;
+  const std::uint64_t rebuilds0 = sys.rebuilds;
   auto next_stage = static_cast<std::size_t>(s.next_stage);
   res.cycles = c_start;
   const auto where = [&](std::int64_t c) {
@@ -157,9 +159,12 @@ CompressionResult run_compression(System& sys, const Scene& sc, CompressionState
       step_checked(sys, "compress", [&] { return where(c); });
       res.cycles = c;
       s.cycle = c + 1;
+      const auto ta = Clock::now();
       obs.after_cycle(sys, s);
+      res.after_cycle_seconds += std::chrono::duration<double>(Clock::now() - ta).count();
       continue;
     }
+    const auto tm = Clock::now();
     compute_forces_checked(sys, "compress", [&] { return where(c); });
     const double eps11 = platens ? (h0 - specimen_height(sys)) / h0 : 0.0;
     CycleEvents e = loading.after_forces(sys, c, eps11, next_stage);
@@ -171,7 +176,9 @@ CompressionResult run_compression(System& sys, const Scene& sc, CompressionState
       track_peaks(s, r);
       if (e.record) obs.record(sys, r);
       if (e.stage || extra) {
+        const auto ts = Clock::now();
         obs.snapshot(sys, r, e.stage ? static_cast<int>(next_stage) : -1);
+        res.snapshot_seconds += std::chrono::duration<double>(Clock::now() - ts).count();
         if (e.stage) ++next_stage;
       }
       s.next_stage = static_cast<std::int64_t>(next_stage);
@@ -181,15 +188,20 @@ CompressionResult run_compression(System& sys, const Scene& sc, CompressionState
                    static_cast<double>(c - c_start) / std::max(secs, 1e-9));
     }
     res.cycles = c;
+    res.measured_seconds += std::chrono::duration<double>(Clock::now() - tm).count();
     if (e.finished) break;
     loading.before_integrate(sys);
     sys.integrate();
     s.cycle = c + 1;
     set_loading_state(s, loading.state());
+    const auto ta = Clock::now();
     obs.after_cycle(sys, s);
+    res.after_cycle_seconds += std::chrono::duration<double>(Clock::now() - ta).count();
   }
   s.cycle = res.cycles;
   set_loading_state(s, loading.state());
+  res.rebuild_seconds = sys.rebuild_seconds - rebuild_s0;
+  res.rebuilds = sys.rebuilds - rebuilds0;
   obs.phase_done();
   return res;
 }

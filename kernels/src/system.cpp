@@ -56,6 +56,7 @@ constexpr std::size_t slices_per_block = 32;
 }  // namespace
 
 void System::rebuild() {
+  const auto t0 = std::chrono::steady_clock::now();
   Particles& p = particles;
   double r_max = 0.0;
   for (double r : p.radius) r_max = std::max(r_max, r);
@@ -90,6 +91,7 @@ void System::rebuild() {
   moved_known_ = true;
   mark_boundary_discs();
   ++rebuilds;
+  rebuild_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void System::mark_boundary_discs() {

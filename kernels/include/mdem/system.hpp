@@ -50,6 +50,7 @@ class System {
   SystemParams params;
   std::uint64_t cycle = 0;     // cycles done
   std::uint64_t rebuilds = 0;  // candidate-list rebuilds done
+  double rebuild_seconds = 0.0;  // s, their wall time (cell list, candidate pairs, contact list, gather)
 
   /// Force the next compute_forces() to rebuild the candidate pairs. Call it after editing the
   /// system by hand: after moving discs (the neighbour check measures the displacements that
