@@ -262,8 +262,9 @@ TEST(BiaxialMembranes, ChainsReplaceTheSideWallsFromPlatenToPlaten) {
 }
 
 // find_escaped: the inner discs against the outline of the two chains between the platens. Its
-// shortcut (every disc strictly between the chains' innermost centres and the platens) must not
-// change the answer: a disc in a bulge of a chain is inside, one beside the bulge is not.
+// shortcut (no winding test for a disc strictly between the chains' innermost centres and the
+// platens) must not change the answer: a disc in a bulge of a chain is inside, one beside the
+// bulge is not, while every other disc takes the shortcut.
 TEST(BiaxialMeasures, FindEscapedFindsTheDiscOutsideTheChainsAndNoneInsideABulge) {
   System sys = scene_system(Scene{});
   const double w = 0.2, h = 0.3;

@@ -194,32 +194,36 @@ int winding_number(const std::vector<double>& xs, const std::vector<double>& ys,
   return w;
 }
 
-/// Whether the winding test of find_escaped cannot find a disc (it takes ~13 ms on 16k discs and a
-/// 464-vertex outline): both chains finite and running from the bottom platen (first disc at or
-/// below it) to the top one (last disc at or above it; the tied end discs sit on the platens), and
-/// every inner disc strictly between the platens and strictly between the left chain's innermost
-/// centre and the right chain's. A horizontal ray from such a disc crosses the right chain once
-/// upwards and neither the left chain nor the outline's edges along the platens: winding number 1.
-bool clearly_inside(const System& sys, double y0, double y1) {
+/// Where the winding test of find_escaped (~13 ms on 16k discs and a 464-vertex outline) cannot
+/// find a disc: with both chains finite and running from the bottom platen (first disc at or below
+/// it) to the top one (last disc at or above it; the tied end discs sit on the platens), every
+/// point strictly between the platens and strictly between the left chain's innermost centre and
+/// the right chain's: a horizontal ray from it crosses the right chain once upwards and neither the
+/// left chain nor the outline's edges along the platens, winding number 1. `valid` false: nowhere.
+struct InnerBand {
+  bool valid = false;
+  double left = 0, right = 0, y0 = 0, y1 = 0;  // m
+  [[nodiscard]] bool holds(double x, double y) const { return valid && x > left && x < right && y > y0 && y < y1; }
+};
+
+InnerBand inner_band(const System& sys, double y0, double y1) {
   const Particles& p = sys.particles;
   const auto spans = [&](const MembraneChain& m) {
     return !m.ids.empty() && p.y[p.index_of[m.ids.front()]] <= y0 && p.y[p.index_of[m.ids.back()]] >= y1;
   };
-  bool inside = spans(sys.membranes[0]) && spans(sys.membranes[1]);  // NaN compares false: not inside
+  bool valid = spans(sys.membranes[0]) && spans(sys.membranes[1]);  // NaN compares false: not valid
   double left = -std::numeric_limits<double>::infinity(), right = std::numeric_limits<double>::infinity();
   for (const std::uint32_t id : sys.membranes[0].ids) {
     const std::uint32_t k = p.index_of[id];
-    inside = inside && std::isfinite(p.x[k]) && std::isfinite(p.y[k]);
+    valid = valid && std::isfinite(p.x[k]) && std::isfinite(p.y[k]);
     left = std::max(left, p.x[k]);
   }
   for (const std::uint32_t id : sys.membranes[1].ids) {
     const std::uint32_t k = p.index_of[id];
-    inside = inside && std::isfinite(p.x[k]) && std::isfinite(p.y[k]);
+    valid = valid && std::isfinite(p.x[k]) && std::isfinite(p.y[k]);
     right = std::min(right, p.x[k]);
   }
-  for (std::size_t k = 0; k < p.size() && inside; ++k)
-    inside = !p.is_inner(k) || (p.x[k] > left && p.x[k] < right && p.y[k] > y0 && p.y[k] < y1);
-  return inside;
+  return {valid, left, right, y0, y1};
 }
 }  // namespace
 
@@ -231,7 +235,9 @@ std::int64_t find_escaped(const System& sys) {
     return -1;
   }
   const double y0 = sys.walls[wall_bottom].wall.py, y1 = sys.walls[wall_top].wall.py;
-  if (sys.membranes.size() >= 2 && clearly_inside(sys, y0, y1)) return -1;
+  // the discs in the inner band need no winding test (once the specimen barrels, only those near
+  // the membranes are left for it): the same disc found, at a fraction of the cost
+  const InnerBand band = sys.membranes.size() >= 2 ? inner_band(sys, y0, y1) : InnerBand{};
   // the specimen outline: the right chain upwards, the left chain downwards (closed by the platens)
   std::vector<double> poly_x, poly_y;
   if (sys.membranes.size() >= 2) {
@@ -247,6 +253,7 @@ std::int64_t find_escaped(const System& sys) {
   for (std::size_t k = 0; k < p.size(); ++k) {
     if (!p.is_inner(k)) continue;
     const double x = p.x[k], y = p.y[k];
+    if (band.holds(x, y)) continue;
     if (!std::isfinite(x) || !std::isfinite(y) || y < y0 || y > y1) return p.id[k];
     if (sys.membranes.size() >= 2) {
       if (winding_number(poly_x, poly_y, x, y) == 0) return p.id[k];
