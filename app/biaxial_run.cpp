@@ -419,7 +419,7 @@ Resumed resume_state(System& sys, const Scene& sc, const RunOptions& opt) {
 }
 
 struct RunTimes {
-  double wall = 0, preparation = 0, compression = 0, analysis = 0;  // s
+  double wall = 0, preparation = 0, compression = 0, analysis = 0, checkpoints = 0;  // s
 };
 
 /// summary.json's "thread_use": how many of this run's timed cycles (the preparation's too, when it
@@ -470,7 +470,7 @@ void write_summary(const OutputFolder& out, const System& sys, const Scene& sc, 
       {"cycles_per_second", cps},
       {"compression_time_in", toml::table{{"measured_cycles_s", res.measured_seconds},
                                           {"snapshots_s", res.snapshot_seconds},
-                                          {"checkpoints_s", res.after_cycle_seconds},
+                                          {"checkpoints_s", times.checkpoints},
                                           {"rebuilds_s", res.rebuild_seconds},
                                           {"rebuilds", static_cast<std::int64_t>(res.rebuilds)}}},
       {"analysis_seconds", times.analysis},
@@ -666,6 +666,7 @@ int run_in_folder(System& sys, const Scene& sc, const RunOptions& opt, const Par
   times.compression = seconds_since(t_comp);
   times.wall = seconds_since(t_start);
   times.preparation = ls.preparation_seconds;
+  times.checkpoints = checkpoints.save_seconds();
   save_state(out.path("final.state"), sys, {});
 
   // the paper's section 4 measures from the stage frames

@@ -2,6 +2,7 @@
 
 #include "mdem/format.hpp"
 
+#include <chrono>
 #include <csignal>
 #include <cmath>
 #include <cstdio>
@@ -154,6 +155,7 @@ Checkpointer::Checkpointer(fs::path run_dir, std::int64_t every, std::string sce
     : dir_(std::move(run_dir)), every_(every), scene_(std::move(scene_text)), labels_(std::move(labels)) {}
 
 void Checkpointer::save(const System& sys, const LoopState& ls) {
+  const auto t0 = std::chrono::steady_clock::now();
   check_finite(sys, cycle_name_ == "cycle" ? "run" : "compress",
                " (" + cycle_name_ + " " + std::to_string(ls.cycle) + ")" + kept());
   StateLabels labels = labels_;
@@ -162,6 +164,7 @@ void Checkpointer::save(const System& sys, const LoopState& ls) {
   labels["history"] = history_hash(dir_ / "history.csv", ls.history_bytes);
   save_checkpoint(file(), sys, ls.to_meta(), labels);
   last_cycle_ = ls.cycle;
+  save_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (const int sig = interrupt_signal())
     throw Interrupted(sig, std::string("interrupted by ") + (sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal") +
                                " after " + cycle_name_ + " " + std::to_string(ls.cycle) + ": checkpoint written to " +

@@ -99,6 +99,8 @@ class Checkpointer {
   [[nodiscard]] std::filesystem::path file() const { return dir_ / "checkpoint.state"; }
   /// " (the last good checkpoint, compression cycle N, is kept: <file>)" or "(no checkpoint yet)".
   [[nodiscard]] std::string kept() const;
+  /// s, the time save() took so far (the compression's checkpoints, with their fsyncs).
+  [[nodiscard]] double save_seconds() const { return save_seconds_; }
 
  private:
   std::filesystem::path dir_;
@@ -107,6 +109,7 @@ class Checkpointer {
   StateLabels labels_;
   std::string cycle_name_ = "compression cycle";
   std::int64_t last_cycle_ = -1;
+  double save_seconds_ = 0.0;
 };
 
 /// The label of history.csv's first `bytes` bytes kept in a checkpoint ("" if the file is shorter).

@@ -159,9 +159,7 @@ CompressionResult run_compression(System& sys, const Scene& sc, CompressionState
       step_checked(sys, "compress", [&] { return where(c); });
       res.cycles = c;
       s.cycle = c + 1;
-      const auto ta = Clock::now();
       obs.after_cycle(sys, s);
-      res.after_cycle_seconds += std::chrono::duration<double>(Clock::now() - ta).count();
       continue;
     }
     const auto tm = Clock::now();
@@ -194,9 +192,7 @@ CompressionResult run_compression(System& sys, const Scene& sc, CompressionState
     sys.integrate();
     s.cycle = c + 1;
     set_loading_state(s, loading.state());
-    const auto ta = Clock::now();
     obs.after_cycle(sys, s);
-    res.after_cycle_seconds += std::chrono::duration<double>(Clock::now() - ta).count();
   }
   s.cycle = res.cycles;
   set_loading_state(s, loading.state());

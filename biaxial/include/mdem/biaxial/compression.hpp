@@ -73,9 +73,8 @@ struct CompressionResult {
   std::int64_t steps = 0;        // -, step_relax's steps (0: constant_rate)
   // s, wall time of this call's cycles that measure (compute_forces, then the rows' measures and
   // records, the stages' snapshots, step_relax's holds; not their integrate()), of the snapshots
-  // among them, of the observer's after_cycle (the checkpoints), and of the contact-list rebuilds
-  // (System::rebuild_seconds, wherever they fell)
-  double measured_seconds = 0, snapshot_seconds = 0, after_cycle_seconds = 0, rebuild_seconds = 0;
+  // among them, and of the contact-list rebuilds (System::rebuild_seconds, wherever they fell)
+  double measured_seconds = 0, snapshot_seconds = 0, rebuild_seconds = 0;
   std::uint64_t rebuilds = 0;  // -, this call's
 };
 
