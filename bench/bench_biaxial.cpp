@@ -20,6 +20,11 @@
 //       threads and (threads:0) at the count the system picks cycle by cycle (adapt_threads).
 //       Counters as bench_cycle.cpp's: discs/s (disc-cycles per second, membrane discs
 //       included), s/pair, pairs and touching contacts at the end, rebuilds per cycle.
+//   BM_biaxial_rebuild  one rebuild of the neighbour lists (System's cell list, Morton order and
+//       permutation, candidate pairs, contact list with its history merge, pair constants and
+//       gather slices, wall contacts) on the compression after 10 cycles, forced before every
+//       cycle (System::invalidate) at 1 and 2 threads; the time shown is the whole cycle, the
+//       counter rebuild_s the rebuild alone (System::rebuild_seconds a cycle).
 //   BM_boundaries  the boundary part of one force pass (System::compute_forces): the disc-wall
 //       contacts (WallContacts::apply) and the membranes (MembraneChain::apply, then damp), on
 //       the compression after 10 cycles and one force pass. The membrane discs' contacts with
@@ -147,6 +152,26 @@ void BM_biaxial_cycle(benchmark::State& state) {
   governor_counters(state, sys);
   state.SetLabel(ref->file.filename().string());
 }
+
+void BM_biaxial_rebuild(benchmark::State& state) {
+  const Reference* ref = reference_or_skip(state);
+  if (!ref) return;
+  use_threads(state, static_cast<int>(state.range(0)));
+  System sys = ref->start;
+  for (int k = 0; k < warmup_cycles; ++k) sys.step();
+  const double seconds0 = sys.rebuild_seconds;
+  const std::uint64_t rebuilds0 = sys.rebuilds;
+  for (auto _ : state) {
+    sys.invalidate();
+    sys.step();
+    benchmark::ClobberMemory();
+  }
+  const auto n = static_cast<double>(sys.rebuilds - rebuilds0);
+  state.counters["rebuild_s"] = n > 0 ? (sys.rebuild_seconds - seconds0) / n : 0.0;
+  state.counters["pairs"] = static_cast<double>(sys.contacts.size());
+}
+BENCHMARK(BM_biaxial_rebuild)->ArgName("threads")->Arg(1)->Arg(2)->Iterations(200)->UseRealTime()
+    ->Apply(spread_statistics)->Unit(benchmark::kMicrosecond);
 
 [[maybe_unused]] const bool registered = [] {
   const char* env = std::getenv("MDEM_BIAXIAL_CYCLES");

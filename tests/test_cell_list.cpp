@@ -236,5 +236,32 @@ TEST(CellList, EdgeCases) {
   EXPECT_THROW(cl.build(p, 1e-2), std::runtime_error);
 }
 
+// The Z curve against its definition: every cell once, ordered by the interleaved bits of its
+// (x, y), x in the lowest bit, computed here bit by bit; on square, tall, flat and odd grids.
+TEST(CellList, ZOrderCellsFollowTheInterleavedBits) {
+  const auto interleaved = [](std::uint32_t x, std::uint32_t y) {
+    std::uint64_t code = 0;
+    for (int b = 0; b < 16; ++b) code |= (std::uint64_t{(x >> b) & 1u} << (2 * b)) | (std::uint64_t{(y >> b) & 1u} << (2 * b + 1));
+    return code;
+  };
+  for (const auto& grid : std::vector<std::pair<int, int>>{{1, 1}, {1, 7}, {7, 1}, {2, 2}, {5, 9}, {64, 64}, {33, 130}, {200, 3}}) {
+    const int nx = grid.first, ny = grid.second;
+    const std::vector<std::uint32_t> cells = z_order_cells(nx, ny);
+    ASSERT_EQ(cells.size(), static_cast<std::size_t>(nx * ny)) << nx << " x " << ny;
+    std::vector<std::uint32_t> expected(cells.size());
+    std::iota(expected.begin(), expected.end(), 0u);
+    std::sort(expected.begin(), expected.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return interleaved(a % nx, a / nx) < interleaved(b % nx, b / nx);
+    });
+    EXPECT_EQ(cells, expected) << nx << " x " << ny;
+  }
+  EXPECT_TRUE(z_order_cells(0, 5).empty());
+  // beyond 65536 cells a side the curve is row-major
+  const std::vector<std::uint32_t> row = z_order_cells(70000, 1);
+  ASSERT_EQ(row.size(), 70000u);
+  EXPECT_EQ(row[69999], 69999u);
+  EXPECT_TRUE(std::is_sorted(row.begin(), row.end()));
+}
+
 }  // namespace
 }  // namespace mdem

@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -55,6 +56,36 @@ int CellList::cell_x(double x) const {
 }
 int CellList::cell_y(double y) const {
   return std::clamp(static_cast<int>((y - y0) / cell), 0, ny - 1);
+}
+
+namespace {
+// Appends the cells of the square [x0, x0 + size) x [y0, y0 + size) that lie in the grid, in Z
+// order: its quadrants (x0, y0), (x0 + h, y0), (x0, y0 + h), (x0 + h, y0 + h).
+void z_order_quadrant(std::uint32_t nx, std::uint32_t ny, std::uint32_t x0, std::uint32_t y0, std::uint32_t size,
+                      std::vector<std::uint32_t>& out) {
+  if (x0 >= nx || y0 >= ny) return;
+  if (size == 1) {
+    out.push_back(y0 * nx + x0);
+    return;
+  }
+  const std::uint32_t h = size / 2;
+  z_order_quadrant(nx, ny, x0, y0, h, out);
+  z_order_quadrant(nx, ny, x0 + h, y0, h, out);
+  z_order_quadrant(nx, ny, x0, y0 + h, h, out);
+  z_order_quadrant(nx, ny, x0 + h, y0 + h, h, out);
+}
+}  // namespace
+
+std::vector<std::uint32_t> z_order_cells(int nx, int ny) {
+  const auto ux = static_cast<std::uint32_t>(std::max(nx, 0)), uy = static_cast<std::uint32_t>(std::max(ny, 0));
+  std::vector<std::uint32_t> cells;
+  cells.reserve(static_cast<std::size_t>(ux) * uy);
+  if (ux > 65536 || uy > 65536) {
+    for (std::uint32_t c = 0; c < ux * uy; ++c) cells.push_back(c);
+    return cells;
+  }
+  z_order_quadrant(ux, uy, 0, 0, std::bit_ceil(std::max({ux, uy, 1u})), cells);
+  return cells;
 }
 
 namespace {

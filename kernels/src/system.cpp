@@ -7,40 +7,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <numeric>
 
 #include "mdem/integrate.hpp"
 
 namespace mdem {
 
 namespace {
-// Interleaves the bits of x and y (16 bits each): the Z-order index of a cell.
-std::uint32_t morton(std::uint32_t x, std::uint32_t y) {
-  auto spread = [](std::uint32_t v) {
-    v &= 0xffffu;
-    v = (v | (v << 8)) & 0x00ff00ffu;
-    v = (v | (v << 4)) & 0x0f0f0f0fu;
-    v = (v | (v << 2)) & 0x33333333u;
-    v = (v | (v << 1)) & 0x55555555u;
-    return v;
-  };
-  return spread(x) | (spread(y) << 1);
-}
-
-// The cells along the Z curve (row-major when the grid exceeds 65536 cells a side).
-std::vector<std::uint32_t> morton_cells(const CellList& cl) {
-  const auto ncell = static_cast<std::uint32_t>(cl.nx) * static_cast<std::uint32_t>(cl.ny);
-  std::vector<std::uint32_t> cells(ncell);
-  std::iota(cells.begin(), cells.end(), 0u);
-  if (cl.nx <= 65536 && cl.ny <= 65536) {
-    std::vector<std::uint32_t> code(ncell);
-    for (std::uint32_t c = 0; c < ncell; ++c)
-      code[c] = morton(c % static_cast<std::uint32_t>(cl.nx), c / static_cast<std::uint32_t>(cl.nx));
-    std::stable_sort(cells.begin(), cells.end(), [&](std::uint32_t a, std::uint32_t b) { return code[a] < code[b]; });
-  }
-  return cells;
-}
-
 // The discs cell by cell in the order `cells`, keeping the counting-sort order inside each cell.
 std::vector<std::uint32_t> discs_in_cell_order(const CellList& cl, const std::vector<std::uint32_t>& cells) {
   std::vector<std::uint32_t> order;
@@ -68,7 +40,7 @@ void System::rebuild() {
     // cell by cell along the same curve, i.e. in the arrays' order, so that a disc's contacts lie
     // near its own place and each thread's contacts belong mostly to its own discs. Results do
     // not depend on the order.
-    const std::vector<std::uint32_t> curve = morton_cells(cells_);
+    const std::vector<std::uint32_t> curve = z_order_cells(cells_.nx, cells_.ny);
     p.permute(discs_in_cell_order(cells_, curve));
     cells_.build(p, cell);  // the same grid: the same positions, permuted
     cells_.scan = curve;

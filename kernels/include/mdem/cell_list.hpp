@@ -26,6 +26,11 @@ struct CellList {
   [[nodiscard]] int cell_y(double y) const;
 };
 
+/// The cells of an nx by ny grid (row-major ids) along a Z-order (Morton) curve: ordered by the
+/// interleaved bits of (x, y), x in the lowest bit; row-major when a side exceeds 65536 cells.
+/// Walks the curve's quadtree, skipping the quadrants outside the grid (no sort).
+std::vector<std::uint32_t> z_order_cells(int nx, int ny);
+
 /// A candidate pair: array indices i, j with id[i] < id[j].
 struct PairIndex {
   std::uint32_t i, j;
