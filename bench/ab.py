@@ -73,6 +73,9 @@ def main():
                         break
                 data, other = best
                 its = iterations(data)
+                failed = [b for b in its if b.get("error_occurred")]
+                if failed:
+                    sys.exit("ab.py: %s on %s: %s" % (name, exe, failed[0].get("error_message", "failed")))
                 for b in its:
                     b["other_cpu"] = round(other, 3)
                     b["ab_round"] = r
