@@ -155,11 +155,39 @@ bool System::needs_rebuild() const {
 
 bool System::threaded() const { return static_cast<std::ptrdiff_t>(particles.size()) > parallel_threshold; }
 
+namespace {
+// libomp's idle threads spin for KMP_BLOCKTIME (200 ms by default) after each parallel region
+// before they sleep: once the governor has gone to one thread because the machine is busy, they
+// would spin on the cores it needs (measured on a Zen 5 host with one spinning process beside:
+// the adapted count 1.13-1.16x one thread, 1.00x with KMP_BLOCKTIME=0). So while the governor
+// keeps one thread the blocktime is zero, and one empty region puts the idle threads to sleep at
+// once; going back to more threads restores it (the next region wakes them). libgomp's threads
+// spin briefly (GOMP_SPINCOUNT) and need nothing.
+void park_idle_threads([[maybe_unused]] int n, [[maybe_unused]] bool park) {
+#if defined(KMP_VERSION_MAJOR)
+  static int blocktime = -1;
+  if (park) {
+    if (blocktime < 0) blocktime = kmp_get_blocktime();
+    kmp_set_blocktime(0);
+#pragma omp parallel num_threads(n)
+    {
+    }
+  } else if (blocktime >= 0) {
+    kmp_set_blocktime(blocktime);
+  }
+#endif
+}
+}  // namespace
+
 int System::team() {
   const int all = omp_get_max_threads();
   if (!params.adapt_threads) return all;
   if (governor_.max_threads() != all) governor_ = ThreadGovernor(all);
-  return governor_.threads();
+  const int threads = governor_.threads();
+  if (threads == 1 && last_team_ > 1) park_idle_threads(last_team_, true);
+  if (threads > 1 && last_team_ == 1) park_idle_threads(threads, false);
+  last_team_ = threads;
+  return threads;
 }
 
 void System::contact_pass(int t, int nt, Store store) {

@@ -146,6 +146,7 @@ class System {
   std::vector<std::uint32_t> held_list_;  // those discs, by array index
   std::size_t held_sig_ = 0;              // boundary_signature() when they were marked
   ThreadGovernor governor_;
+  int last_team_ = 0;  // team() the cycle before (the governor's idle threads are parked on 1)
   double forces_seconds_ = -1.0;  // s, the last compute_forces() (< 0: it rebuilt, or none since integrate())
   CellList cells_;
   aligned_vector<double> x_build_, y_build_;
