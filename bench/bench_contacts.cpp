@@ -73,7 +73,8 @@ struct alignas(64) DiscRecord {
 };
 void pack_records(const Particles& s, DiscRecord* __restrict rec) {
   const auto n = static_cast<std::ptrdiff_t>(s.size());
-#pragma omp parallel for simd schedule(static)
+  // no `simd`: a struct store per disc, which clang cannot vectorise (and warns)
+#pragma omp parallel for schedule(static)
   for (std::ptrdiff_t k = 0; k < n; ++k)
     rec[k] = DiscRecord{s.x[k], s.y[k], s.vx[k], s.vy[k], s.omega[k], s.radius[k], s.inv_mass[k], 0.0};
 }
