@@ -546,6 +546,7 @@ TEST(ContactsList, HistoryMergeAndGather) {
     cl.torque_i(c) = 0.25;
     cl.torque_j(c) = -0.125;
   }
+  cl.copy_results_for_gather();
   gather_forces(p, cl);
   std::vector<double> fx(p.size(), 0.0), fy(p.size(), 0.0), tq(p.size(), 0.0);
   for (std::size_t c = 0; c < cl.size(); ++c) {

@@ -79,10 +79,12 @@ HWY_INLINE void contact_block(D d, const LawConstants<D>& k, RollingLever lever,
   hn::StoreU(u_s, d, cl.u_s.data() + c);
   hn::StoreU(theta_r, d, cl.theta_r.data() + c);
   // force on j: N n + T t, t = (-n_y, n_x)
-  hn::StoreU(hn::MulSub(f.fn, g.nx, hn::Mul(f.ft, g.ny)), d, cl.fx.data() + c);
-  hn::StoreU(hn::MulAdd(f.fn, g.ny, hn::Mul(f.ft, g.nx)), d, cl.fy.data() + c);
-  hn::StoreInterleaved2(f.torque_i, f.torque_j, d, cl.torque.data() + 2 * c);
+  const Vec<D> fx = hn::MulSub(f.fn, g.nx, hn::Mul(f.ft, g.ny)), fy = hn::MulAdd(f.fn, g.ny, hn::Mul(f.ft, g.nx));
+  hn::StoreInterleaved4(fx, fy, f.torque_i, f.torque_j, d, cl.result4.data() + 4 * c);
   if constexpr (S == Store::forces) return;
+  hn::StoreU(fx, d, cl.fx.data() + c);
+  hn::StoreU(fy, d, cl.fy.data() + c);
+  hn::StoreInterleaved2(f.torque_i, f.torque_j, d, cl.torque.data() + 2 * c);
   hn::StoreU(f.fn, d, cl.fn.data() + c);
   hn::StoreU(f.ft, d, cl.ft.data() + c);
   hn::StoreU(f.moment, d, cl.moment.data() + c);
@@ -111,6 +113,62 @@ void contact_pass(D d, const ContactParams& p, const Particles& s, ContactList& 
   }
 }
 
+/// The (fx, fy, torque on the entry's disc) of the lanes' entries (index (contact << 1) | side,
+/// 0 for a padded slot), from cl.result4: on AVX-512 and AVX2 the lanes' 32-byte records loaded
+/// and transposed, else gathered. The values of fx[c], fy[c], torque[entry].
+template <class D>
+struct EntryForces {
+  Vec<D> fx, fy, tq;
+};
+template <class D, class VI>
+HWY_INLINE EntryForces<D> load_entries(D d, const double* r4, VI entry, Mask<D> side) {
+  constexpr std::size_t N = hn::MaxLanes(D());
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  if constexpr (N == 8) {
+    HWY_ALIGN std::int64_t e[8];
+    hn::Store(entry, hn::Rebind<std::int64_t, D>(), e);
+    __m256d a[8];
+    for (std::size_t l = 0; l < 8; ++l) a[l] = _mm256_load_pd(r4 + 4 * (e[l] >> 1));
+    // b_l: records l and l + 4; unpacked: (fx, fx, ti, ti | ...) and (fy, fy, tj, tj | ...)
+    __m512d b[4];
+    for (std::size_t l = 0; l < 4; ++l) b[l] = _mm512_insertf64x4(_mm512_castpd256_pd512(a[l]), a[l + 4], 1);
+    const __m512d t0 = _mm512_unpacklo_pd(b[0], b[1]), t1 = _mm512_unpackhi_pd(b[0], b[1]);
+    const __m512d t2 = _mm512_unpacklo_pd(b[2], b[3]), t3 = _mm512_unpackhi_pd(b[2], b[3]);
+    const __m512i first = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0), second = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+    EntryForces<D> r;
+    r.fx.raw = _mm512_permutex2var_pd(t0, first, t2);
+    r.fy.raw = _mm512_permutex2var_pd(t1, first, t3);
+    Vec<D> ti, tj;
+    ti.raw = _mm512_permutex2var_pd(t0, second, t2);
+    tj.raw = _mm512_permutex2var_pd(t1, second, t3);
+    r.tq = hn::IfThenElse(side, tj, ti);
+    return r;
+  }
+#endif
+#if HWY_TARGET == HWY_AVX2 || HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  if constexpr (N == 4) {
+    HWY_ALIGN std::int64_t e[4];
+    hn::Store(entry, hn::Rebind<std::int64_t, D>(), e);
+    __m256d a[4];
+    for (std::size_t l = 0; l < 4; ++l) a[l] = _mm256_load_pd(r4 + 4 * (e[l] >> 1));
+    const __m256d t0 = _mm256_unpacklo_pd(a[0], a[1]), t1 = _mm256_unpackhi_pd(a[0], a[1]);
+    const __m256d t2 = _mm256_unpacklo_pd(a[2], a[3]), t3 = _mm256_unpackhi_pd(a[2], a[3]);
+    EntryForces<D> r;
+    r.fx.raw = _mm256_permute2f128_pd(t0, t2, 0x20);
+    r.fy.raw = _mm256_permute2f128_pd(t1, t3, 0x20);
+    Vec<D> ti, tj;
+    ti.raw = _mm256_permute2f128_pd(t0, t2, 0x31);
+    tj.raw = _mm256_permute2f128_pd(t1, t3, 0x31);
+    r.tq = hn::IfThenElse(side, tj, ti);
+    return r;
+  }
+#endif
+  const auto c4 = hn::ShiftLeft<1>(hn::And(entry, hn::Set(hn::Rebind<std::int64_t, D>(), ~std::int64_t{1})));
+  const auto tq_at = hn::Add(hn::Add(c4, hn::Set(hn::Rebind<std::int64_t, D>(), 2)),
+                             hn::And(entry, hn::Set(hn::Rebind<std::int64_t, D>(), 1)));
+  return {hn::GatherIndex(d, r4, c4), hn::GatherIndex(d, r4 + 1, c4), hn::GatherIndex(d, r4, tq_at)};
+}
+
 /// The gather of slices [s0, s1): per disc the sum of +-(fx, fy) and the torque of its entries,
 /// slot by slot (a lane per disc; a padded slot leaves its lane as it is), so each disc adds its
 /// contacts in the order of its CSR entries: the bits of the scalar loop
@@ -125,9 +183,7 @@ void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std
   const hn::Rebind<std::int64_t, D> di64;
   const auto none = hn::Set(du64, ContactList::no_entry), one = hn::Set(du64, 1);
   const Vec<D> plus = hn::Set(d, 1.0), minus = hn::Set(d, -1.0), zero = hn::Zero(d);
-  const double* cfx = cl.fx.data();
-  const double* cfy = cl.fy.data();
-  const double* ctq = cl.torque.data();
+  const double* r4 = cl.result4.data();
   for (std::size_t s = s0; s < s1; ++s) {
     const std::uint32_t* slots = cl.slice_entry.data() + cl.slice_start[s];
     const std::uint32_t width = cl.slice_width(s);
@@ -139,12 +195,13 @@ void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std
         const auto e = hn::PromoteTo(du64, hn::LoadU(du32, slots + L * u + g));
         const auto valid_u = hn::Ne(e, none);
         const auto entry = hn::BitCast(di64, hn::IfThenElseZero(valid_u, e));  // 0: a valid index
-        const auto c = hn::ShiftRight<1>(entry);
         const Mask<D> valid = hn::RebindMask(d, valid_u);
-        const Vec<D> sign = hn::IfThenElse(hn::RebindMask(d, hn::Eq(hn::And(e, one), one)), plus, minus);
-        fx = hn::IfThenElse(valid, hn::Add(fx, hn::Mul(sign, hn::GatherIndex(d, cfx, c))), fx);
-        fy = hn::IfThenElse(valid, hn::Add(fy, hn::Mul(sign, hn::GatherIndex(d, cfy, c))), fy);
-        tq = hn::IfThenElse(valid, hn::Add(tq, hn::GatherIndex(d, ctq, entry)), tq);
+        const Mask<D> is_j = hn::RebindMask(d, hn::Eq(hn::And(e, one), one));
+        const Vec<D> sign = hn::IfThenElse(is_j, plus, minus);
+        const EntryForces<D> f = load_entries(d, r4, entry, is_j);
+        fx = hn::IfThenElse(valid, hn::Add(fx, hn::Mul(sign, f.fx)), fx);
+        fy = hn::IfThenElse(valid, hn::Add(fy, hn::Mul(sign, f.fy)), fy);
+        tq = hn::IfThenElse(valid, hn::Add(tq, f.tq), tq);
       }
       if (k0 + lanes <= np && !hold) {
         hn::StoreU(fx, d, p.fx.data() + k0);
@@ -315,6 +372,7 @@ void ContactList::gather_in_key_order(const Particles& p) {
   const std::size_t n = size();
   for (auto* v : {&fx, &fy, &fn, &ft, &moment}) v->assign(n, 0.0);
   torque.assign(2 * n, 0.0);
+  result4.assign(4 * n, 0.0);
   state.assign(n, 0);
   for (auto* v : {&pair_r_i, &pair_r_j, &pair_r_eff, &pair_root_m}) v->resize(n);
   update_pair_constants(p, 0, n);
@@ -356,6 +414,16 @@ void ContactList::update_pair_constants(const Particles& p, std::size_t begin, s
   if (begin < end) HWY_DYNAMIC_DISPATCH(ConstantsPass)(p, *this, begin, end);
 }
 
+void ContactList::copy_results_for_gather() {
+  result4.resize(4 * size());
+  for (std::size_t c = 0; c < size(); ++c) {
+    result4[4 * c] = fx[c];
+    result4[4 * c + 1] = fy[c];
+    result4[4 * c + 2] = torque[2 * c];
+    result4[4 * c + 3] = torque[2 * c + 1];
+  }
+}
+
 std::vector<std::uint32_t> ContactList::contacts_in_key_order() const {
   if (is_key_order(key, key_order)) return key_order;
   std::vector<std::uint32_t> order;
@@ -378,8 +446,8 @@ void pair_forces_block(const ContactParams& p, LawVariant v, const Particles& pa
 
 void require_measured(const ContactList& cl, const char* who) {
   if (!cl.measured)
-    throw std::logic_error(std::string(who) + ": the contacts' normal and shear forces, moments and states are "
-                           "not those of the last force pass (System::step stores the forces only; measure "
+    throw std::logic_error(std::string(who) + ": the contacts' forces, moments and states are "
+                           "not those of the last force pass (System::step stores the gather's copy only; measure "
                            "after System::compute_forces)");
 }
 
@@ -407,13 +475,14 @@ void gather_forces_block(Particles& parts, const ContactList& cl, std::size_t sl
 
 void gather_forces_discs(Particles& parts, const ContactList& cl, std::span<const std::uint32_t> discs) {
   const double sign[2] = {-1.0, 1.0};  // by the side, as in the sliced gather: the same bits
+  const double* r4 = cl.result4.data();
   for (const std::uint32_t k : discs) {
     double fx = 0.0, fy = 0.0, tq = 0.0;
     for (std::uint32_t e = cl.gather_start[k]; e < cl.gather_start[k + 1]; ++e) {
       const std::uint32_t entry = cl.gather_entry[e], c = entry >> 1;
-      fx += sign[entry & 1u] * cl.fx[c];
-      fy += sign[entry & 1u] * cl.fy[c];
-      tq += cl.torque[entry];
+      fx += sign[entry & 1u] * r4[4 * std::size_t{c}];
+      fy += sign[entry & 1u] * r4[4 * std::size_t{c} + 1];
+      tq += r4[4 * std::size_t{c} + 2 + (entry & 1u)];
     }
     parts.fx[k] = fx;
     parts.fy[k] = fy;

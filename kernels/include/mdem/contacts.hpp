@@ -49,8 +49,9 @@ constexpr std::uint64_t contact_key(std::uint32_t id_a, std::uint32_t id_b) {
 enum class Kernel : std::uint8_t { reference, fast };
 
 /// What a force pass stores: everything (`all`), or only what the cycle itself needs
-/// (`forces`: fx, fy, torque and the springs u_s, theta_r; not fn, ft, moment, state, which only
-/// the measures read). System::step(), whose cycles nothing measures, stores `forces`.
+/// (`forces`: the forces and torques for the gather, result4, and the springs u_s, theta_r; not
+/// fx, fy, torque, fn, ft, moment, state, which only the measures read). System::step(), whose
+/// cycles nothing measures, stores `forces`.
 enum class Store : std::uint8_t { all, forces };
 
 /// Contact state bits.
@@ -71,8 +72,14 @@ struct ContactList {
   aligned_vector<double> torque;   // N m, two per contact: torque[2c] on i, torque[2c + 1] on j
                                    // (a gather entry indexes it)
   aligned_vector<std::uint8_t> state;  // ContactState bits
-  // whether fn, ft, moment and state are those of the last force pass (not after System::step,
-  // which stores the forces only); the measures refuse them otherwise (require_measured)
+  // the same forces and torques once more, four doubles a contact (fx, fy, torque_i, torque_j at
+  // 4c ..), what the sliced gather reads: one line for a contact's four values where the arrays
+  // above need three, loaded eight contacts at a time and transposed in place of three SIMD
+  // gathers (slow on AMD Zen). Written with them by every force pass; after setting the arrays
+  // above by hand, call copy_results_for_gather(). System::step() writes this copy alone.
+  aligned_vector<double> result4;
+  // whether fx, fy, torque, fn, ft, moment and state are those of the last force pass (not after
+  // System::step, which stores result4 only); the measures refuse them otherwise (require_measured)
   bool measured = true;
   // pair constants: what the law needs of the two discs besides their motion (the radii
   // r_i, r_j, r_i r_j / (r_i + r_j), sqrt(m_eff) in sqrt(kg)), read by the fast pass in place of
@@ -122,6 +129,9 @@ struct ContactList {
   /// The contacts in increasing key order: for sums that must not depend on the array order
   /// (key_order, or a fresh sort if the pairs were set without rebuild_gather()).
   [[nodiscard]] std::vector<std::uint32_t> contacts_in_key_order() const;
+
+  /// result4 from fx, fy and torque (for callers that set those by hand).
+  void copy_results_for_gather();
 
   /// Number of touching contacts (specimen and boundary) after the last force pass.
   [[nodiscard]] std::size_t touching_count(std::size_t begin, std::size_t end) const;
