@@ -114,8 +114,9 @@ void contact_pass(D d, const ContactParams& p, const Particles& s, ContactList& 
 }
 
 /// The (fx, fy, torque on the entry's disc) of the lanes' entries (index (contact << 1) | side,
-/// 0 for a padded slot), from cl.result4: on AVX-512 and AVX2 the lanes' 32-byte records loaded
-/// and transposed, else gathered. The values of fx[c], fy[c], torque[entry].
+/// 0 for a padded slot; side: the lanes whose disc is the contact's j), from cl.result4: on
+/// AVX-512 and AVX2 the lanes' 32-byte records loaded and transposed, else gathered. The values
+/// of fx[c], fy[c], torque[entry].
 template <class D>
 struct EntryForces {
   Vec<D> fx, fy, tq;
@@ -123,49 +124,43 @@ struct EntryForces {
 template <class D, class VI>
 HWY_INLINE EntryForces<D> load_entries(D d, const double* r4, VI entry, Mask<D> side) {
   constexpr std::size_t N = hn::MaxLanes(D());
-#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
-  if constexpr (N == 8) {
-    HWY_ALIGN std::int64_t e[8];
-    hn::Store(entry, hn::Rebind<std::int64_t, D>(), e);
-    __m256d a[8];
-    for (std::size_t l = 0; l < 8; ++l) a[l] = _mm256_load_pd(r4 + 4 * (e[l] >> 1));
-    // b_l: records l and l + 4; unpacked: (fx, fx, ti, ti | ...) and (fy, fy, tj, tj | ...)
-    __m512d b[4];
-    for (std::size_t l = 0; l < 4; ++l) b[l] = _mm512_insertf64x4(_mm512_castpd256_pd512(a[l]), a[l + 4], 1);
-    const __m512d t0 = _mm512_unpacklo_pd(b[0], b[1]), t1 = _mm512_unpackhi_pd(b[0], b[1]);
-    const __m512d t2 = _mm512_unpacklo_pd(b[2], b[3]), t3 = _mm512_unpackhi_pd(b[2], b[3]);
-    const __m512i first = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0), second = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
-    EntryForces<D> r;
-    r.fx.raw = _mm512_permutex2var_pd(t0, first, t2);
-    r.fy.raw = _mm512_permutex2var_pd(t1, first, t3);
-    Vec<D> ti, tj;
-    ti.raw = _mm512_permutex2var_pd(t0, second, t2);
-    tj.raw = _mm512_permutex2var_pd(t1, second, t3);
-    r.tq = hn::IfThenElse(side, tj, ti);
-    return r;
-  }
-#endif
 #if HWY_TARGET == HWY_AVX2 || HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
-  if constexpr (N == 4) {
-    HWY_ALIGN std::int64_t e[4];
+  if constexpr (N == 4 || N == 8) {
+    HWY_ALIGN std::int64_t e[N];
     hn::Store(entry, hn::Rebind<std::int64_t, D>(), e);
-    __m256d a[4];
-    for (std::size_t l = 0; l < 4; ++l) a[l] = _mm256_load_pd(r4 + 4 * (e[l] >> 1));
-    const __m256d t0 = _mm256_unpacklo_pd(a[0], a[1]), t1 = _mm256_unpackhi_pd(a[0], a[1]);
-    const __m256d t2 = _mm256_unpacklo_pd(a[2], a[3]), t3 = _mm256_unpackhi_pd(a[2], a[3]);
+    __m256d a[N];  // the lanes' records: fx, fy, torque_i, torque_j
+    for (std::size_t l = 0; l < N; ++l) a[l] = _mm256_load_pd(r4 + 4 * (e[l] >> 1));
     EntryForces<D> r;
-    r.fx.raw = _mm256_permute2f128_pd(t0, t2, 0x20);
-    r.fy.raw = _mm256_permute2f128_pd(t1, t3, 0x20);
     Vec<D> ti, tj;
-    ti.raw = _mm256_permute2f128_pd(t0, t2, 0x31);
-    tj.raw = _mm256_permute2f128_pd(t1, t3, 0x31);
+    if constexpr (N == 8) {
+#if HWY_TARGET != HWY_AVX2
+      // b_l: records l and l + 4; unpacked: (fx, fx, ti, ti | ...) and (fy, fy, tj, tj | ...)
+      __m512d b[4];
+      for (std::size_t l = 0; l < 4; ++l) b[l] = _mm512_insertf64x4(_mm512_castpd256_pd512(a[l]), a[l + 4], 1);
+      const __m512d t0 = _mm512_unpacklo_pd(b[0], b[1]), t1 = _mm512_unpackhi_pd(b[0], b[1]);
+      const __m512d t2 = _mm512_unpacklo_pd(b[2], b[3]), t3 = _mm512_unpackhi_pd(b[2], b[3]);
+      const __m512i first = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0);
+      const __m512i second = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+      r.fx.raw = _mm512_permutex2var_pd(t0, first, t2);
+      r.fy.raw = _mm512_permutex2var_pd(t1, first, t3);
+      ti.raw = _mm512_permutex2var_pd(t0, second, t2);
+      tj.raw = _mm512_permutex2var_pd(t1, second, t3);
+#endif
+    } else {
+      const __m256d t0 = _mm256_unpacklo_pd(a[0], a[1]), t1 = _mm256_unpackhi_pd(a[0], a[1]);
+      const __m256d t2 = _mm256_unpacklo_pd(a[2], a[3]), t3 = _mm256_unpackhi_pd(a[2], a[3]);
+      r.fx.raw = _mm256_permute2f128_pd(t0, t2, 0x20);
+      r.fy.raw = _mm256_permute2f128_pd(t1, t3, 0x20);
+      ti.raw = _mm256_permute2f128_pd(t0, t2, 0x31);
+      tj.raw = _mm256_permute2f128_pd(t1, t3, 0x31);
+    }
     r.tq = hn::IfThenElse(side, tj, ti);
     return r;
   }
 #endif
-  const auto c4 = hn::ShiftLeft<1>(hn::And(entry, hn::Set(hn::Rebind<std::int64_t, D>(), ~std::int64_t{1})));
-  const auto tq_at = hn::Add(hn::Add(c4, hn::Set(hn::Rebind<std::int64_t, D>(), 2)),
-                             hn::And(entry, hn::Set(hn::Rebind<std::int64_t, D>(), 1)));
+  const hn::Rebind<std::int64_t, D> di;
+  const auto c4 = hn::ShiftLeft<1>(hn::And(entry, hn::Set(di, ~std::int64_t{1})));  // 4 c
+  const auto tq_at = hn::Add(hn::Add(c4, hn::Set(di, 2)), hn::And(entry, hn::Set(di, 1)));
   return {hn::GatherIndex(d, r4, c4), hn::GatherIndex(d, r4 + 1, c4), hn::GatherIndex(d, r4, tq_at)};
 }
 

@@ -163,18 +163,21 @@ namespace {
 // keeps one thread the blocktime is zero, and one empty region puts the idle threads to sleep at
 // once; going back to more threads restores it (the next region wakes them). libgomp's threads
 // spin briefly (GOMP_SPINCOUNT) and need nothing.
-void park_idle_threads([[maybe_unused]] int n, [[maybe_unused]] bool park) {
 #if defined(KMP_VERSION_MAJOR)
-  static int blocktime = -1;
-  if (park) {
-    if (blocktime < 0) blocktime = kmp_get_blocktime();
-    kmp_set_blocktime(0);
+int saved_blocktime = -1;  // the blocktime before the first park (-1: never parked)
+#endif
+void park_idle_threads([[maybe_unused]] int n) {
+#if defined(KMP_VERSION_MAJOR)
+  if (saved_blocktime < 0) saved_blocktime = kmp_get_blocktime();
+  kmp_set_blocktime(0);
 #pragma omp parallel num_threads(n)
-    {
-    }
-  } else if (blocktime >= 0) {
-    kmp_set_blocktime(blocktime);
+  {
   }
+#endif
+}
+void unpark_idle_threads() {
+#if defined(KMP_VERSION_MAJOR)
+  if (saved_blocktime >= 0) kmp_set_blocktime(saved_blocktime);
 #endif
 }
 }  // namespace
@@ -184,8 +187,8 @@ int System::team() {
   if (!params.adapt_threads) return all;
   if (governor_.max_threads() != all) governor_ = ThreadGovernor(all);
   const int threads = governor_.threads();
-  if (threads == 1 && last_team_ > 1) park_idle_threads(last_team_, true);
-  if (threads > 1 && last_team_ == 1) park_idle_threads(threads, false);
+  if (threads == 1 && last_team_ > 1) park_idle_threads(last_team_);
+  if (threads > 1 && last_team_ == 1) unpark_idle_threads();
   last_team_ = threads;
   return threads;
 }

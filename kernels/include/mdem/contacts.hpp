@@ -75,8 +75,9 @@ struct ContactList {
   // the same forces and torques once more, four doubles a contact (fx, fy, torque_i, torque_j at
   // 4c ..), what the sliced gather reads: one line for a contact's four values where the arrays
   // above need three, loaded eight contacts at a time and transposed in place of three SIMD
-  // gathers (slow on AMD Zen). Written with them by every force pass; after setting the arrays
-  // above by hand, call copy_results_for_gather(). System::step() writes this copy alone.
+  // gathers (slow on AMD Zen). Every force pass writes it; compute_forces() (Store::all) also
+  // the arrays above, System::step() it alone. After setting the arrays above by hand, call
+  // copy_results_for_gather().
   aligned_vector<double> result4;
   // whether fx, fy, torque, fn, ft, moment and state are those of the last force pass (not after
   // System::step, which stores result4 only); the measures refuse them otherwise (require_measured)
