@@ -111,6 +111,82 @@ TEST(SystemCycle, AdaptedThreadCountsGiveTheBitsOfOneThread) {
   EXPECT_TRUE(diff.empty()) << diff;
 }
 
+TEST(SystemCycle, TheThreadLayoutKeepsWhatThreadsShareTogether) {
+  // After each rebuild (system.cpp, "The thread layout"): the discs walls and membranes act on at
+  // the end of the arrays, the others in parts of whole 256-disc blocks, each part's discs with
+  // a partner in another part at its start; the contacts of each class in the order of the part
+  // that computes them, those across parts first in each. And the same order on 1 and 2 threads.
+  BoxSpec spec = squeezed_box();
+  spec.nx = 48;  // 1920 discs: 6 blocks of the disc pass not held, parts of 1 or 2 blocks
+  spec.ny = 40;
+  spec.chain_row = 20;
+  System one = make_box(spec), two = one;
+  ASSERT_TRUE(one.params.reorder);
+  for (int n = 0; n < 400; ++n) {
+    {
+      const Threads t(1);
+      one.step();
+    }
+    const Threads t(2);
+    two.step();
+  }
+  ASSERT_GT(two.rebuilds, 5u);
+  EXPECT_TRUE(std::equal(one.particles.id.begin(), one.particles.id.end(), two.particles.id.begin()));
+  const System& s = two;
+  const Particles& p = s.particles;
+  const System::Layout l = s.layout();
+  const std::size_t n = p.size(), parts = System::layout_parts;
+  ASSERT_EQ(l.part_begin.size(), parts + 1);
+  // held: the discs within the skin of a wall (as at the last rebuild: the wall contacts) and the
+  // membrane discs
+  std::vector<int> held(n, 0);
+  for (const WallContacts::Entry& e : s.wall_contacts.entries) held[e.particle] = 1;
+  for (const std::uint32_t id : s.membranes[0].ids) held[p.index_of[id]] = 1;
+  for (std::size_t k = 0; k < n; ++k) ASSERT_EQ(held[k], k >= l.free_discs ? 1 : 0) << "disc " << k;
+  EXPECT_GT(n - l.free_discs, 48u) << "the chain and the discs along floor and lid";
+  EXPECT_EQ(l.part_begin[0], 0u);
+  EXPECT_EQ(l.part_begin[parts], l.free_discs);
+  for (std::size_t u = 0; u + 1 < parts; ++u) {
+    EXPECT_LE(l.part_begin[u], l.part_begin[u + 1]);
+    EXPECT_EQ(l.part_begin[u + 1] % 256, l.part_begin[u + 1] == l.free_discs ? l.free_discs % 256 : 0u);
+  }
+  const auto part = [&](std::uint32_t k) {
+    std::uint32_t u = 0;
+    while (u < parts && k >= l.part_begin[u + 1]) ++u;
+    return u;  // parts for a held disc
+  };
+  // a part's discs with a partner in another part (the contacts are a subset of the candidate
+  // pairs the layout used, but the links excluded are between held discs) come first
+  std::vector<int> border(n, 0);
+  std::size_t across = 0;
+  for (std::size_t c = 0; c < s.contacts.size(); ++c) {
+    const std::uint32_t pi = part(s.contacts.i[c]), pj = part(s.contacts.j[c]);
+    if (pi != pj && pi < parts && pj < parts) border[s.contacts.i[c]] = border[s.contacts.j[c]] = 1, ++across;
+  }
+  EXPECT_GT(across, 20u) << "the parts meet";
+  for (std::size_t u = 0; u < parts; ++u)
+    for (std::size_t k = l.part_begin[u]; k + 1 < l.part_begin[u + 1]; ++k)
+      EXPECT_GE(border[k], border[k + 1]) << "part " << u << ", disc " << k;
+  // contacts by the part that computes them
+  const std::size_t from[3] = {0, s.contacts.n_specimen, s.contacts.size()};
+  for (int cls = 0; cls < 2; ++cls) {
+    const std::vector<std::size_t>& split = l.contact_split[cls];
+    ASSERT_EQ(split.size(), parts + 1) << "class " << cls << " is in the layout's order";
+    EXPECT_EQ(split[0], 0u);
+    EXPECT_EQ(split[parts], from[cls + 1] - from[cls]);
+    for (std::uint32_t u = 0; u < parts; ++u) {
+      bool crossing = true;  // still among the part's contacts across parts
+      for (std::size_t c = from[cls] + split[u]; c < from[cls] + split[u + 1]; ++c) {
+        const std::uint32_t pi = part(s.contacts.i[c]), pj = part(s.contacts.j[c]);
+        const std::uint32_t owner = std::min(pi, pj) < parts ? std::min(pi, pj) : 0;
+        ASSERT_EQ(owner, u) << "class " << cls << ", contact " << c;
+        if (pi == pj) crossing = false;
+        else EXPECT_TRUE(crossing) << "class " << cls << ", contact " << c << " across parts after one within";
+      }
+    }
+  }
+}
+
 TEST(SystemCycle, RebuildsExactlyWhenADiscMovedHalfTheSkin) {
   // Before every cycle: is a rebuild due by the rule of system.hpp, from the positions now and
   // those at the last rebuild (build_state)? The count of rebuilds must follow.

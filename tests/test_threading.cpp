@@ -107,5 +107,27 @@ TEST(BlockQueue, EveryBlockOnceAndALateThreadsBlocksGoToTheOthers) {
   }
 }
 
+TEST(BlockQueue, AThreadALittleLateKeepsItsBlocks) {
+  // thread 0 starts 1 ms after thread 1, whose share takes 100 x 200 us: thread 1 waits (up to
+  // half its share's time) rather than take blocks thread 0 will soon reach
+  const std::size_t n = 200;
+  std::vector<int> by(n, -1);
+  BlockQueue q(n, 2);
+#pragma omp parallel num_threads(2)
+  {
+    const int t = omp_get_thread_num();
+    if (t == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    std::size_t b = 0;
+    while (q.next(t, b)) {
+      by[b] = t;
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  }
+  if (omp_get_max_threads() < 2) GTEST_SKIP() << "one thread";
+  std::size_t own_by_others = 0;
+  for (std::size_t b = 0; b < n / 2; ++b) own_by_others += by[b] == 1 ? 1 : 0;
+  EXPECT_LT(own_by_others, n / 8) << "(a machine busy enough to stall thread 0 for 10 ms could take more)";
+}
+
 }  // namespace
 }  // namespace mdem

@@ -25,6 +25,19 @@ std::vector<std::uint32_t> discs_in_cell_order(const CellList& cl, const std::ve
 // Discs a block of the disc pass gathers and moves before the next: small enough that their
 // forces are still in L1 when the leapfrog reads them.
 constexpr std::size_t slices_per_block = 32;
+constexpr std::size_t disc_block = slices_per_block * ContactList::gather_lanes;
+
+// The thread layout (System::layout()). The two phases of a cycle split the work alike (the
+// contact pass by the part that computes each contact, the disc pass by the parts' disc blocks),
+// so that a thread reads in one phase mostly what it wrote in the last. What it shares with the
+// others is kept on few cache lines: on a host whose cores are far apart (a line passed between
+// the two vCPUs of the Zen 5 host takes 385-640 ns), each line another core wrote costs a round
+// trip. So the discs walls and membranes act on (thread 0 moves them) lie together at the end of
+// the arrays, and in each part the discs with a partner in another part lie together at its
+// start, as do the contacts that the part computes for such pairs. The layout has a fixed number
+// of parts, whatever the thread count, so that the arrays' order (and so every file) is the same
+// on any count; nt threads take layout_parts / nt parts each when nt divides it (else an even
+// share of the contacts: the same bits, only more shared lines). System::layout_parts parts.
 }  // namespace
 
 void System::rebuild() {
@@ -34,18 +47,37 @@ void System::rebuild() {
   for (double r : p.radius) r_max = std::max(r_max, r);
   const double cell = 2.0 * r_max + params.skin;
   cells_.build(p, cell);
+  std::vector<PairIndex> pairs;
   if (params.reorder) {
     // discs sorted along a Z-order (Morton) curve of their cells: neighbours in space are close in
-    // memory in both directions; each cell stays contiguous. The candidate pairs are then listed
-    // cell by cell along the same curve, i.e. in the arrays' order, so that a disc's contacts lie
-    // near its own place and each thread's contacts belong mostly to its own discs. Results do
-    // not depend on the order.
+    // memory in both directions; then laid out in parts, one or more a thread (thread_layout).
+    // The candidate pairs are listed cell by cell along the same curve (before the permutation,
+    // then renumbered), and then by the part that computes them, so that a disc's contacts lie
+    // near its own place and each thread's contacts belong to its own discs. Results do not
+    // depend on the order.
     const std::vector<std::uint32_t> curve = z_order_cells(cells_.nx, cells_.ny);
-    p.permute(discs_in_cell_order(cells_, curve));
-    cells_.build(p, cell);  // the same grid: the same positions, permuted
     cells_.scan = curve;
+    pairs = candidate_pairs(p, cells_, params.skin, team());
+    const std::vector<std::uint32_t> order = thread_layout(discs_in_cell_order(cells_, curve), pairs);
+    p.permute(order);  // cells_ now lists the old indices: it is built afresh at every rebuild
+    std::vector<std::uint32_t> where(order.size());
+    for (std::uint32_t k = 0; k < order.size(); ++k) where[order[k]] = k;
+    for (PairIndex& q : pairs) q = {where[q.i], where[q.j]};
+    // by the part that computes them, those across parts first in each (a counting sort)
+    std::vector<std::uint8_t> rank(pairs.size());
+    std::vector<std::size_t> at(2 * layout_parts + 1, 0);
+    for (std::size_t q = 0; q < pairs.size(); ++q) {
+      const std::uint32_t pa = part_of(pairs[q].i), pb = part_of(pairs[q].j);
+      rank[q] = static_cast<std::uint8_t>(2 * owner_part(pa, pb) + (pa == pb ? 1 : 0));
+      ++at[rank[q] + 1];
+    }
+    for (std::size_t r = 1; r < at.size(); ++r) at[r] += at[r - 1];
+    std::vector<PairIndex> sorted(pairs.size());
+    for (std::size_t q = 0; q < pairs.size(); ++q) sorted[at[rank[q]]++] = pairs[q];
+    pairs.swap(sorted);
+  } else {
+    pairs = candidate_pairs(p, cells_, params.skin, team());
   }
-  const auto pairs = candidate_pairs(p, cells_, params.skin, team());
   contacts.rebuild(p, pairs, params.pairs);
   wall_contacts.rebuild(p, walls, params.skin);
   x_build_.assign(p.x.begin(), p.x.end());
@@ -66,6 +98,63 @@ void System::rebuild() {
   rebuild_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+std::vector<std::uint32_t> System::thread_layout(std::vector<std::uint32_t> order,
+                                                 const std::vector<PairIndex>& pairs) {
+  const Particles& p = particles;
+  const std::size_t n = p.size();
+  // the discs mark_boundary_discs() will hold: near a wall (its wall contacts' test) or on a membrane
+  std::vector<std::uint8_t> hold(n, 0);
+  for (const WallSpec& ws : walls)
+    for (std::uint32_t k = 0; k < n; ++k)
+      if ((ws.groups & (1u << p.group[k])) && ws.wall.gap(p.x[k], p.y[k], p.radius[k]) < params.skin) hold[k] = 1;
+  for (const MembraneChain& m : membranes)
+    for (const std::uint32_t id : m.ids)
+      if (id < p.index_of.size()) hold[p.index_of[id]] = 1;
+  const auto held_from =
+      std::stable_partition(order.begin(), order.end(), [&](std::uint32_t k) { return hold[k] == 0; });
+  set_parts(static_cast<std::size_t>(held_from - order.begin()));
+  // the parts, by the discs' places along the curve
+  std::vector<std::uint32_t> part(n, layout_parts);
+  for (std::uint32_t u = 0; u < layout_parts; ++u)
+    for (std::size_t q = part_begin_[u]; q < part_begin_[u + 1]; ++q) part[order[q]] = u;
+  std::vector<std::uint8_t> border(n, 0);
+  for (const PairIndex& q : pairs)
+    if (part[q.i] != part[q.j] && part[q.i] < layout_parts && part[q.j] < layout_parts) border[q.i] = border[q.j] = 1;
+  for (std::uint32_t u = 0; u < layout_parts; ++u)
+    std::stable_partition(order.begin() + static_cast<std::ptrdiff_t>(part_begin_[u]),
+                          order.begin() + static_cast<std::ptrdiff_t>(part_begin_[u + 1]),
+                          [&](std::uint32_t k) { return border[k] != 0; });
+  return order;
+}
+
+void System::set_parts(std::size_t free_discs) {
+  free_discs_ = free_discs;
+  part_begin_.assign(layout_parts + 1, free_discs_);
+  const std::size_t blocks = (free_discs_ + disc_block - 1) / disc_block;
+  block_part_.assign(blocks, 0);
+  for (std::uint32_t u = 0; u < layout_parts; ++u) {
+    const Block b = thread_block(blocks, static_cast<int>(u), static_cast<int>(layout_parts));
+    part_begin_[u] = std::min(free_discs_, disc_block * b.begin);
+    std::fill(block_part_.begin() + static_cast<std::ptrdiff_t>(b.begin), block_part_.begin() + static_cast<std::ptrdiff_t>(b.end), static_cast<std::uint8_t>(u));
+  }
+}
+
+std::uint32_t System::part_of(std::uint32_t k) const {
+  return k < free_discs_ ? block_part_[k / disc_block] : layout_parts;
+}
+
+std::uint32_t System::owner_part(std::uint32_t pa, std::uint32_t pb) {
+  const std::uint32_t lo = std::min(pa, pb), hi = std::max(pa, pb);
+  return lo < layout_parts ? lo : (hi < layout_parts ? hi : 0);  // two held discs: part 0 (thread 0 moves them)
+}
+
+Block System::contact_block(int cls, std::size_t n, int t, int nt) const {
+  const std::vector<std::size_t>& split = contact_split_[cls];
+  if (split.empty() || nt < 1 || layout_parts % static_cast<std::uint32_t>(nt) != 0) return thread_block(n, t, nt, 8);
+  const std::size_t per = layout_parts / static_cast<std::size_t>(nt), tt = static_cast<std::size_t>(t);
+  return {split[tt * per], split[(tt + 1) * per]};
+}
+
 void System::mark_boundary_discs() {
   const std::size_t n = particles.size();
   held_.assign(n, 0);
@@ -75,9 +164,27 @@ void System::mark_boundary_discs() {
     for (const std::uint32_t id : m.ids)
       if (id < particles.index_of.size()) held_[particles.index_of[id]] = 1;
   held_list_.clear();
-  for (std::uint32_t k = 0; k < n; ++k)
+  std::size_t free_discs = 0;  // past the last disc not held
+  for (std::uint32_t k = 0; k < n; ++k) {
     if (held_[k]) held_list_.push_back(k);
+    else free_discs = k + 1;
+  }
   held_sig_ = boundary_signature();
+  set_parts(free_discs);  // those thread_layout() made, if the arrays are in its order
+  // each class's contacts by the part that computes them, if they are in that order
+  const std::size_t classes[3] = {0, contacts.n_specimen, contacts.size()};
+  for (int cls = 0; cls < 2; ++cls) {
+    std::vector<std::size_t>& split = contact_split_[cls];
+    split.assign(layout_parts + 1, classes[cls + 1] - classes[cls]);
+    std::uint32_t at = 0;  // parts whose first contact is found
+    bool ordered = params.reorder && contacts.i.size() == contacts.size() && contacts.j.size() == contacts.size();
+    for (std::size_t c = classes[cls]; ordered && c < classes[cls + 1]; ++c) {
+      const std::uint32_t o = owner_part(part_of(contacts.i[c]), part_of(contacts.j[c]));
+      if (o + 1 < at) ordered = false;
+      while (at <= o) split[at++] = c - classes[cls];
+    }
+    if (!ordered) split.clear();
+  }
 }
 
 std::size_t System::boundary_signature() const {
@@ -198,7 +305,7 @@ void System::contact_pass(int t, int nt, Store store) {
   const std::size_t n_spec = contacts.n_specimen, n_bound = contacts.size() - n_spec;
   if (params.kernel == Kernel::reference && t != 0) return;  // one contact at a time, one thread
   const int share = params.kernel == Kernel::reference ? 1 : nt;
-  const Block a = thread_block(n_spec, t, share, 8), b = thread_block(n_bound, t, share, 8);
+  const Block a = contact_block(0, n_spec, t, share), b = contact_block(1, n_bound, t, share);
   if (radii_changed_) {  // each thread its own contacts' constants, before it uses them
     contacts.update_pair_constants(particles, a.begin, a.end);
     contacts.update_pair_constants(particles, n_spec + b.begin, n_spec + b.end);
@@ -248,7 +355,9 @@ void System::step() {
   if (rebuilt) rebuild();
   if (held_sig_ != boundary_signature()) mark_boundary_discs();
   const auto t0 = std::chrono::steady_clock::now();
-  const std::size_t n = particles.size(), ns = contacts.slices();
+  // the disc pass: the slices of the discs not held (move_held_discs moves the others)
+  const std::size_t n = particles.size(),
+                    ns = std::min(contacts.slices(), (free_discs_ + ContactList::gather_lanes - 1) / ContactList::gather_lanes);
   const double dt = params.dt, damping = params.local_damping;
   const LeapfrogScope scope{held_.data(), x_build_.data(), y_build_.data()};
   const int threads = threaded() ? team() : 1;

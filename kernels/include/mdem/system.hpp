@@ -8,10 +8,12 @@
 // discs that gathers each disc's forces and moves it, and measures how far it is from where it was
 // at the last rebuild (the neighbour check of the next cycle). The discs that walls and membranes
 // act on (a few hundred: membrane discs, discs near a wall) are held back in that pass: one thread
-// gathers them, adds the boundary forces and moves them while the others start on the rest, and
-// then helps (BlockQueue). compute_forces() then integrate() do the same arithmetic in two regions
-// (for the measures a run takes between the two); both give the same bits on any number of
-// threads.
+// gathers them, adds the boundary forces and moves them while the others start on the rest
+// (BlockQueue: a thread that is late leaves its blocks to the others). With params.reorder each
+// rebuild lays the arrays out for the threads (layout()): the held discs last, the others in parts
+// that split both passes alike, what the parts share on few cache lines. compute_forces() then
+// integrate() do the same arithmetic in two regions (for the measures a run takes between the
+// two); both give the same bits on any number of threads.
 #pragma once
 
 #include <cstdint>
@@ -95,6 +97,23 @@ class System {
   /// Force that the membrane end discs tied to wall w exert on it along the inward normal (N per m).
   [[nodiscard]] double membrane_wall_load(std::uint32_t w) const;
 
+  /// How the last rebuild laid the arrays out for the threads (params.reorder; system.cpp, "The
+  /// thread layout"): the discs not held in [0, free_discs), in `parts` parts of whole disc
+  /// blocks (part u: [part_begin[u], part_begin[u + 1]), part_begin[parts] = free_discs), the
+  /// discs walls and membranes act on after them; each part's discs with a candidate partner in
+  /// another part first. Each class's contacts (0 specimen, 1 boundary; indices relative to the
+  /// class) by the part that computes them, the lower of its two discs' parts (a held disc's
+  /// contact with a disc not held: that disc's; two held discs: part 0), those across parts first:
+  /// part u's in [contact_split[cls][u], contact_split[cls][u + 1]) (empty: the contacts are not
+  /// in that order, and the threads share them evenly).
+  static constexpr std::uint32_t layout_parts = 4;
+  struct Layout {
+    std::size_t free_discs = 0;
+    std::vector<std::size_t> part_begin;
+    std::vector<std::size_t> contact_split[2];
+  };
+  [[nodiscard]] Layout layout() const { return {free_discs_, part_begin_, {contact_split_[0], contact_split_[1]}}; }
+
   /// The thread count chooser of params.adapt_threads.
   [[nodiscard]] const ThreadGovernor& governor() const { return governor_; }
 
@@ -103,6 +122,23 @@ class System {
 
  private:
   void rebuild();
+  /// The array order of a rebuild with params.reorder, from `order` (the discs, by their current
+  /// index, along the Z curve of the cells) and the candidate pairs (current indices): the discs
+  /// walls and membranes act on last, the others in layout_parts parts of whole disc blocks, each
+  /// part's discs with a candidate partner in another part first (see layout_parts).
+  [[nodiscard]] std::vector<std::uint32_t> thread_layout(std::vector<std::uint32_t> order,
+                                                         const std::vector<PairIndex>& pairs);
+  /// The layout's parts for discs [0, free_discs) not held (free_discs_, part_begin_).
+  void set_parts(std::size_t free_discs);
+  /// Part of disc k (array index) in the layout of the last rebuild: layout_parts for a held disc
+  /// (or any disc past free_discs_).
+  [[nodiscard]] std::uint32_t part_of(std::uint32_t k) const;
+  /// The part that computes a contact between discs a and b (their parts pa, pb): the lower.
+  [[nodiscard]] static std::uint32_t owner_part(std::uint32_t pa, std::uint32_t pb);
+  /// Contacts [begin, end) of class `cls` (0 specimen, 1 boundary; begin, end relative to the
+  /// class) that thread t of nt computes: its parts' contacts if the list is in the layout's
+  /// order and nt divides layout_parts, else an even share.
+  [[nodiscard]] Block contact_block(int cls, std::size_t n, int t, int nt) const;
   [[nodiscard]] bool needs_rebuild() const;
   /// The largest squared displacement (m^2) of a disc from its place at the last rebuild.
   [[nodiscard]] double max_displacement2() const;
@@ -145,6 +181,14 @@ class System {
   aligned_vector<std::uint8_t> held_;     // per disc: 1 if walls or membranes act on it
   std::vector<std::uint32_t> held_list_;  // those discs, by array index
   std::size_t held_sig_ = 0;              // boundary_signature() when they were marked
+  // The thread layout (params.reorder): discs [0, free_discs_) are not held (those after are),
+  // split into layout_parts parts of whole disc blocks (part u: [part_begin_[u], part_begin_[u + 1]));
+  // the contacts of each class in the order of the part that computes them, part u's in
+  // [contact_split_[cls][u], contact_split_[cls][u + 1]) of the class (empty: not in that order).
+  std::size_t free_discs_ = 0;
+  std::vector<std::size_t> part_begin_;
+  std::vector<std::uint8_t> block_part_;  // the part of each disc block of [0, free_discs_)
+  std::vector<std::size_t> contact_split_[2];
   ThreadGovernor governor_;
   int last_team_ = 0;  // team() the cycle before (the governor's idle threads are parked on 1)
   double forces_seconds_ = -1.0;  // s, the last compute_forces() (< 0: it rebuilt, or none since integrate())

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -37,9 +38,12 @@ inline Block thread_block(std::size_t n, int t, int nt, std::size_t align = 1) {
 
 /// Blocks [0, n) of a loop whose blocks are independent, shared out among nt threads: each takes
 /// the blocks of its own contiguous share (thread_block) from the front, then helps the others
-/// from the back of theirs. So a thread that starts late (it had other work, or the machine
-/// descheduled it) leaves its blocks to the others, and each thread otherwise keeps to its own
-/// share (the data it touched in the pass before). One atomic operation per block.
+/// from the back of theirs, but only a thread that is late: one whose blocks are still there
+/// after the helper has waited half the time its own share took. So a thread that the machine
+/// descheduled, or that starts long after the others, leaves its blocks to them, and otherwise
+/// each thread keeps to its own share (the data it touched in the pass before: a block another
+/// thread takes costs both the cache lines it moves, more than a short wait on a host whose cores
+/// are far apart). One atomic operation per block.
 class BlockQueue {
  public:
   BlockQueue(std::size_t n, int nt) : nt_(std::max(nt, 1)), share_(new Share[static_cast<std::size_t>(nt_)]) {
@@ -50,15 +54,33 @@ class BlockQueue {
   }
   /// The next block for thread t into `block`; false once every block is taken.
   bool next(int t, std::size_t& block) {
+    Share& own = share_[static_cast<std::size_t>(t)];
+    if (own.started.time_since_epoch().count() == 0) own.started = clock::now();
     if (take(t, true, block)) return true;
+    if (own.help_from.time_since_epoch().count() == 0) {
+      const clock::time_point done = clock::now();
+      own.help_from = done + (done - own.started) / 2;
+    }
+    while (true) {
+      bool left = false;  // blocks of others not yet taken
+      for (int u = 1; u < nt_; ++u) {
+        const std::uint64_t v = share_[static_cast<std::size_t>((t + u) % nt_)].range.load(std::memory_order_relaxed);
+        left = left || (v >> 32) < (v & 0xffffffffu);
+      }
+      if (!left) return false;
+      if (clock::now() >= own.help_from) break;
+    }
     for (int u = 1; u < nt_; ++u)
       if (take((t + u) % nt_, false, block)) return true;
     return false;
   }
 
  private:
+  using clock = std::chrono::steady_clock;
   struct alignas(64) Share {
     std::atomic<std::uint64_t> range{0};  // (first << 32) | end of the blocks not yet taken
+    clock::time_point started{};          // the owner's first call of next()
+    clock::time_point help_from{};        // when it may help the others (set once its share is done)
   };
   bool take(int t, bool front, std::size_t& block) {
     std::atomic<std::uint64_t>& r = share_[static_cast<std::size_t>(t)].range;
