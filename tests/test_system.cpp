@@ -68,6 +68,33 @@ TEST(SystemCycle, StepGivesTheBitsOfComputeForcesThenIntegrate) {
   }
 }
 
+TEST(SystemCycle, StepWithAControlGivesTheBitsOfAControlBetweenTheTwoHalves) {
+  // a servo on the lid (its speed from this cycle's wall and membrane end loads), run inside
+  // step() and between compute_forces() and integrate(): the same bits
+  ASSERT_TRUE(test::every_loop_threaded()) << "MDEM_PARALLEL_THRESHOLD=0 threads every loop";
+  System initial = make_box(squeezed_box());
+  initial.membranes[0].pressure = 2.0e4;  // Pa
+  for (const int threads : {1, 2}) {
+    const Threads t(threads);
+    System fused = initial, split = initial;
+    const auto servo = [](System& s) {
+      s.walls[1].wall.vy = -0.5 + 2.0e-6 * (s.wall_load(1) + s.membrane_wall_load(1));  // m/s
+    };
+    double slowest = 0.0;
+    for (int n = 0; n < 600; ++n) {
+      fused.step([&] { servo(fused); });
+      split.compute_forces();
+      servo(split);
+      split.integrate();
+      slowest = std::max(slowest, fused.walls[1].wall.vy);
+    }
+    const std::string diff = first_disc_or_wall_difference(fused, split);
+    EXPECT_TRUE(diff.empty()) << threads << " threads: " << diff;
+    EXPECT_TRUE(same_bits(fused.walls[1].wall.vy, split.walls[1].wall.vy));
+    EXPECT_GT(slowest, -0.5) << "the load slowed the lid: the control saw it";
+  }
+}
+
 TEST(SystemCycle, StepStoresTheForcesOnlyAndTheMeasuresSayIt) {
   // step() leaves the contacts' fn, ft, moment and state as the last compute_forces() stored
   // them; a measure taken then is refused by name, and one compute_forces() makes them current

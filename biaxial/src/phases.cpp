@@ -50,41 +50,48 @@ bool settle(System& sys, const Scene& sc, bool membranes, std::int64_t max_cycle
   double& target = st.target;
   const std::int64_t c0 = st.cycle;
   const auto t0 = Clock::now();
+  const auto servo = [&] { servo_walls(sys, !membranes, target, sc.preparation.servo_gain, sc.preparation.max_wall_speed); };
   for (std::int64_t c = c0 + 1; c <= max_cycles; ++c) {
+    if (c % sc.preparation.check_every != 0) {
+      // a cycle that measures nothing: one pass (System::step), the servo between its force pass
+      // and its moves, as below
+      step_checked(sys, phase, [] { return std::string(); }, servo);
+      st.cycle = c;
+      obs.after_preparation_cycle(sys, st);
+      continue;
+    }
     compute_forces_checked(sys, phase, [] { return std::string(); });
-    servo_walls(sys, !membranes, target, sc.preparation.servo_gain, sc.preparation.max_wall_speed);
-    if (c % sc.preparation.check_every == 0) {
-      check_finite(sys, phase);
-      const BiaxialMeasures m = measure_biaxial(sys);
-      if (membranes) {
-        reset_membrane_rest_lengths(sys);  // the membrane shrinks with the specimen without storing stress
-        calibrate_membrane_offsets(sys);
-        target = corrected_target(target, p0, m);
-      }
-      ok = criterion.holds(m, p0) ? ok + 1 : 0;
-      obs.progress(phase, static_cast<double>(c) / static_cast<double>(max_cycles), static_cast<double>(max_cycles - c),
-                   format("s11/p0 %.4f s22/p0 %.4f platen/p0 %.4f unbal %.1e", m.sigma(1, 1) / p0,
-                          m.sigma(0, 0) / p0, m.platen_stress / p0, m.unbalanced_ratio),
-                   static_cast<double>(c - c0) / std::max(seconds_since(t0), 1e-9));
-      if (!std::isfinite(m.sigma.sum()))
-        throw std::runtime_error(format("%s: a stress is not finite at cycle %llu", phase.c_str(),
-                                        static_cast<unsigned long long>(sys.cycle)));
-      if (const std::int64_t esc = find_escaped(sys); esc >= 0) {
-        const std::uint32_t k = sys.particles.index_of[static_cast<std::size_t>(esc)];
-        throw std::runtime_error(format("%s: disc %lld escaped the specimen at cycle %llu (at x = %.5f m, y = %.5f m)",
-                                        phase.c_str(), static_cast<long long>(esc),
-                                        static_cast<unsigned long long>(sys.cycle), sys.particles.x[k],
-                                        sys.particles.y[k]));
-      }
-      if (ok >= sc.preparation.stable_checks) {
-        obs.phase_done();
-        obs.log(format("%s: equilibrium after %lld cycles: sigma11/p0 = %.5f, sigma22/p0 = %.5f, "
-                       "platen/p0 = %.5f, unbalanced = %.2e",
-                       phase.c_str(), static_cast<long long>(c), m.sigma(1, 1) / p0, m.sigma(0, 0) / p0,
-                       m.platen_stress / p0, m.unbalanced_ratio));
-        stop_walls(sys);
-        return true;
-      }
+    servo();
+    check_finite(sys, phase);
+    const BiaxialMeasures m = measure_biaxial(sys);
+    if (membranes) {
+      reset_membrane_rest_lengths(sys);  // the membrane shrinks with the specimen without storing stress
+      calibrate_membrane_offsets(sys);
+      target = corrected_target(target, p0, m);
+    }
+    ok = criterion.holds(m, p0) ? ok + 1 : 0;
+    obs.progress(phase, static_cast<double>(c) / static_cast<double>(max_cycles), static_cast<double>(max_cycles - c),
+                 format("s11/p0 %.4f s22/p0 %.4f platen/p0 %.4f unbal %.1e", m.sigma(1, 1) / p0,
+                        m.sigma(0, 0) / p0, m.platen_stress / p0, m.unbalanced_ratio),
+                 static_cast<double>(c - c0) / std::max(seconds_since(t0), 1e-9));
+    if (!std::isfinite(m.sigma.sum()))
+      throw std::runtime_error(format("%s: a stress is not finite at cycle %llu", phase.c_str(),
+                                      static_cast<unsigned long long>(sys.cycle)));
+    if (const std::int64_t esc = find_escaped(sys); esc >= 0) {
+      const std::uint32_t k = sys.particles.index_of[static_cast<std::size_t>(esc)];
+      throw std::runtime_error(format("%s: disc %lld escaped the specimen at cycle %llu (at x = %.5f m, y = %.5f m)",
+                                      phase.c_str(), static_cast<long long>(esc),
+                                      static_cast<unsigned long long>(sys.cycle), sys.particles.x[k],
+                                      sys.particles.y[k]));
+    }
+    if (ok >= sc.preparation.stable_checks) {
+      obs.phase_done();
+      obs.log(format("%s: equilibrium after %lld cycles: sigma11/p0 = %.5f, sigma22/p0 = %.5f, "
+                     "platen/p0 = %.5f, unbalanced = %.2e",
+                     phase.c_str(), static_cast<long long>(c), m.sigma(1, 1) / p0, m.sigma(0, 0) / p0,
+                     m.platen_stress / p0, m.unbalanced_ratio));
+      stop_walls(sys);
+      return true;
     }
     sys.integrate();
     st.cycle = c;
@@ -163,8 +170,7 @@ void generate(System& sys, const Scene& sc, const DiscSet* given, RunObserver& o
   const auto tg = Clock::now();
   for (std::int64_t c = c0 + 1; c <= g; ++c) {
     set_scale(scale_at(c));
-    compute_forces_checked(sys, "generate", [] { return std::string(); });
-    sys.integrate();
+    step_checked(sys, "generate", [] { return std::string(); });
     st.cycle = c;
     obs.after_preparation_cycle(sys, st);
     if (c % 1000 == 0) {

@@ -350,7 +350,7 @@ void System::compute_forces() {
   forces_seconds_ = rebuilt ? -1.0 : std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void System::step() {
+void System::step(const std::function<void()>& control) {
   const bool rebuilt = needs_rebuild();
   if (rebuilt) rebuild();
   if (held_sig_ != boundary_signature()) mark_boundary_discs();
@@ -372,7 +372,7 @@ void System::step() {
 #pragma omp barrier
     // thread 0 first: the discs walls and membranes act on (their forces, the boundary forces,
     // their step, the walls' step), while the others start on the rest
-    if (t == 0) d2_held = move_held_discs(true);
+    if (t == 0) d2_held = move_held_discs(true, control);
     // each other disc: its forces, then its step, block by block (a thread's own blocks first)
     std::size_t block = 0;
     while (blocks.next(t, block)) {
@@ -428,11 +428,12 @@ void System::integrate() {
   ++cycle;
 }
 
-double System::move_held_discs(bool gather) {
+double System::move_held_discs(bool gather, const std::function<void()>& control) {
   if (gather) {
     gather_forces_discs(particles, contacts, held_list_);
     boundary_forces();
   }
+  if (control) control();
   leapfrog_discs(particles, params.dt, params.local_damping, held_list_);
   for (WallSpec& ws : walls) {
     ws.wall.px += params.dt * ws.wall.vx;

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "mdem/boundaries.hpp"
@@ -90,7 +91,14 @@ class System {
   /// compute_forces() + integrate() in one pass over the discs: the same bits. The fast kernel
   /// stores the contacts' forces only: their fn, ft, moment and state stay those of the last
   /// compute_forces() (contacts.measured false until the next).
-  void step();
+  void step() { step(nullptr); }
+  /// The same, with `control` called where a caller of compute_forces() then integrate() acts
+  /// between the two: once this cycle's wall loads and membrane end loads are known (wall_load,
+  /// membrane_wall_load, the wall contacts' results), before the walls and the discs walls and
+  /// membranes act on move. It runs on one thread while the others move the rest of the discs: it
+  /// may read the walls, their contacts and those discs, and set the walls' velocities (a servo);
+  /// it must not throw.
+  void step(const std::function<void()>& control);
 
   /// Force along the wall's inward normal that the discs exert on wall w (N per m), contacts only.
   [[nodiscard]] double wall_load(std::uint32_t w) const { return wall_contacts.wall_load(w); }
@@ -156,9 +164,10 @@ class System {
   /// Walls, membrane links and pressure, the end loads and the membranes' damping (serial).
   void boundary_forces();
   /// The held discs' cycle after the contact pass (with `gather`: their forces and the boundary
-  /// forces first, else only the step): their step, the walls', the membrane ends'. Returns the
+  /// forces first, then `control` if any, else only the step): their step, the walls', the
+  /// membrane ends'. Returns the
   /// held discs' largest squared displacement from the last rebuild (m^2).
-  double move_held_discs(bool gather);
+  double move_held_discs(bool gather, const std::function<void()>& control = nullptr);
   /// The rest of integrate() after the discs not held moved, d2 their largest squared
   /// displacement: move_held_discs(false), the neighbour check's value, the cycle count.
   void finish_integrate(double d2);

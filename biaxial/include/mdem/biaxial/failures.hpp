@@ -3,6 +3,7 @@
 #pragma once
 
 #include <stdexcept>
+#include <functional>
 #include <string>
 
 #include "mdem/system.hpp"
@@ -41,11 +42,13 @@ void compute_forces_checked(System& sys, const std::string& phase, const Where& 
 }
 
 /// A whole cycle (System::step: compute_forces() then integrate() in one pass, the same bits), with
-/// compute_forces_checked's report; where() makes the text of it only when it is needed.
+/// compute_forces_checked's report; where() makes the text of it only when it is needed. control:
+/// what acts between the two (System::step's), if anything.
 template <class Where>
-void step_checked(System& sys, const std::string& phase, const Where& where) {
+void step_checked(System& sys, const std::string& phase, const Where& where,
+                  const std::function<void()>& control = nullptr) {
   try {
-    sys.step();
+    sys.step(control);
   } catch (const std::runtime_error& e) {
     throw_cycle_failure(sys, phase, e, where());
   }
