@@ -39,11 +39,11 @@ inline Block thread_block(std::size_t n, int t, int nt, std::size_t align = 1) {
 /// Blocks [0, n) of a loop whose blocks are independent, shared out among nt threads: each takes
 /// the blocks of its own contiguous share (thread_block) from the front, then helps the others
 /// from the back of theirs, but only a thread that is late: one whose blocks are still there
-/// after the helper has waited half the time its own share took. So a thread that the machine
-/// descheduled, or that starts long after the others, leaves its blocks to them, and otherwise
-/// each thread keeps to its own share (the data it touched in the pass before: a block another
-/// thread takes costs both the cache lines it moves, more than a short wait on a host whose cores
-/// are far apart). One atomic operation per block.
+/// after the helper has waited as long as 16 of its own blocks took (at most half its share's
+/// time). So a thread that the machine descheduled, or that starts long after the others, leaves
+/// its blocks to them, and otherwise each thread keeps to its own share (the data it touched in
+/// the pass before: on a host whose cores are far apart, a block another thread takes costs both
+/// the cache lines it moves, more than a short wait). One atomic operation per block.
 class BlockQueue {
  public:
   BlockQueue(std::size_t n, int nt) : nt_(std::max(nt, 1)), share_(new Share[static_cast<std::size_t>(nt_)]) {
@@ -56,10 +56,14 @@ class BlockQueue {
   bool next(int t, std::size_t& block) {
     Share& own = share_[static_cast<std::size_t>(t)];
     if (own.started.time_since_epoch().count() == 0) own.started = clock::now();
-    if (take(t, true, block)) return true;
+    if (take(t, true, block)) {
+      ++own.taken;
+      return true;
+    }
     if (own.help_from.time_since_epoch().count() == 0) {
       const clock::time_point done = clock::now();
-      own.help_from = done + (done - own.started) / 2;
+      const clock::duration share = done - own.started;
+      own.help_from = done + std::min(share / 2, 16 * share / std::max<std::int64_t>(own.taken, 1));
     }
     while (true) {
       bool left = false;  // blocks of others not yet taken
@@ -81,6 +85,7 @@ class BlockQueue {
     std::atomic<std::uint64_t> range{0};  // (first << 32) | end of the blocks not yet taken
     clock::time_point started{};          // the owner's first call of next()
     clock::time_point help_from{};        // when it may help the others (set once its share is done)
+    std::int64_t taken = 0;               // blocks of its own share it took
   };
   bool take(int t, bool front, std::size_t& block) {
     std::atomic<std::uint64_t>& r = share_[static_cast<std::size_t>(t)].range;
