@@ -53,6 +53,31 @@ TEST(ThreadGovernor, KeepsTheFasterCountAndFollowsAChange) {
   EXPECT_EQ(g.threads(), 2);
 }
 
+TEST(ThreadGovernor, ProbesLessOftenWhileAllThreadsAreClearlyFaster) {
+  const std::int64_t window = ThreadGovernor::keep_cycles, probe = ThreadGovernor::probe_cycles;
+  const double t = 0x1p-13;
+  const std::int64_t n = 40 * ThreadGovernor::max_probe_every * window;
+  {
+    // 2 threads twice as fast: after the interval has doubled up to max_probe_every windows, about
+    // one probe in max_probe_every windows (at the shortest interval: one in probe_every)
+    ThreadGovernor g(2);
+    const std::int64_t on_one = run(g, n, 2 * t, t);
+    EXPECT_EQ(g.threads(), 2);
+    EXPECT_LE(on_one, (40 + 8) * probe);
+    EXPECT_GE(on_one, 40 * probe);
+    // the machine gets busy: 2 threads 3x slower; the first slower window brings a probe
+    run(g, 3 * window, t, 3 * t);
+    EXPECT_EQ(g.threads(), 1);
+  }
+  {
+    // 1 thread only 1.1x slower: not clear, the probes stay every probe_every windows
+    ThreadGovernor g(2);
+    const std::int64_t on_one = run(g, n, 1.125 * t, t);
+    EXPECT_EQ(g.threads(), 2);
+    EXPECT_GE(on_one, n / (ThreadGovernor::probe_every * window + probe) * probe - probe);
+  }
+}
+
 TEST(ThreadGovernor, OneThreadAtMostIsOneThread) {
   ThreadGovernor g(1);
   for (int c = 0; c < 10000; ++c) {

@@ -1,5 +1,7 @@
 #include "mdem/threading.hpp"
 
+#include <algorithm>
+
 namespace mdem {
 
 ThreadGovernor::ThreadGovernor(int max_threads) : max_(std::max(max_threads, 1)), current_(max_) {
@@ -19,7 +21,9 @@ void ThreadGovernor::measured(double seconds) {
   const bool full = cycles_ >= (brief ? probe_cycles : keep_cycles) ||
                     (cycles_ >= min_cycles && seconds_ >= (brief ? probe_seconds : keep_seconds));
   if (!full) return;
-  per_cycle_[current_ == 1 ? 0 : 1] = seconds_ / static_cast<double>(cycles_);
+  double& now = per_cycle_[current_ == 1 ? 0 : 1];
+  const double before = now;  // this count's last window (0: none)
+  now = seconds_ / static_cast<double>(cycles_);
   cycles_ = 0;
   seconds_ = 0.0;
   short_ = false;
@@ -28,10 +32,18 @@ void ThreadGovernor::measured(double seconds) {
     // keep the faster of the two (the probe's count if it was faster)
     probing_ = false;
     windows_ = 0;
-    if (per_cycle_[other == 1 ? 0 : 1] < per_cycle_[current_ == 1 ? 0 : 1]) current_ = other;
+    const double probed = now, kept = per_cycle_[other == 1 ? 0 : 1];
+    if (kept < probed) current_ = other;  // back to the count kept, unless the probe's was faster
+    // one thread clearly slower than all: the next probe later
+    const bool clear = current_ == max_ && per_cycle_[0] > clear_margin * per_cycle_[1];
+    interval_ = clear ? std::min(2 * interval_, max_probe_every) : probe_every;
     return;
   }
-  if (++windows_ >= probe_every) {
+  if (before > 0.0 && now > clear_margin * before) {  // slower than its last window: probe now
+    interval_ = probe_every;
+    windows_ = interval_;
+  }
+  if (++windows_ >= interval_) {
     probing_ = true;
     current_ = other;
   }

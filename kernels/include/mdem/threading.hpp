@@ -118,10 +118,18 @@ class ThreadGovernor {
   static constexpr double keep_seconds = 0.5;
   /// A window of the other count, after every probe_every windows of the count in use (and at the
   /// start, after one window as short as a probe): probe_cycles cycles, or fewer (at least
-  /// min_cycles) if they took probe_seconds.
+  /// min_cycles) if they took probe_seconds. While the count in use is max_threads and each probe
+  /// finds one thread slower by more than `clear_margin`, the probes come at twice the interval
+  /// each time, up to every max_probe_every windows (on an idle machine the probes cost 0.6 % of
+  /// the cycles at the shortest interval); a window of the count in use that is slower than the
+  /// one before by more than clear_margin (the machine got busy) brings the next probe at once
+  /// and the interval back to probe_every. On one thread the interval stays probe_every, so that
+  /// a machine that becomes idle again is noticed as soon as before.
   static constexpr std::int64_t probe_cycles = 64;
   static constexpr double probe_seconds = 0.025;
   static constexpr std::int64_t probe_every = 8;
+  static constexpr std::int64_t max_probe_every = 64;
+  static constexpr double clear_margin = 1.25;
   static constexpr std::int64_t min_cycles = 8;
 
   explicit ThreadGovernor(int max_threads = 1);
@@ -142,6 +150,7 @@ class ThreadGovernor {
   std::int64_t cycles_ = 0;   // cycles timed in the current window
   double seconds_ = 0.0;      // their time
   std::int64_t windows_ = 0;  // windows of the count in use since the last probe
+  std::int64_t interval_ = probe_every;  // windows between probes now
   double per_cycle_[2] = {0.0, 0.0};  // s, with 1 thread and with max_ threads
   std::int64_t cycles_on_[2] = {0, 0};  // cycles timed with 1 thread and with max_ threads
 };
