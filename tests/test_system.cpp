@@ -49,27 +49,28 @@ TEST(SystemCycle, StepGivesTheBitsOfComputeForcesThenIntegrate) {
   ASSERT_TRUE(test::every_loop_threaded()) << "MDEM_PARALLEL_THRESHOLD=0 threads every loop";
   // the chain across the middle, and the chain on the floor (its discs in wall contacts too)
   for (const int chain_row : {9, 0}) {
-  BoxSpec spec = squeezed_box();
-  spec.chain_row = chain_row;
-  System initial = make_box(spec);
-  initial.membranes[0].pressure = 2.0e4;  // Pa: the chain's follower pressure acts too
-  initial.params.local_damping = 0.3;     // the damped leapfrog
-  for (const int threads : {1, 2, 3}) {
-    const Threads t(threads);
-    System fused = initial, split = initial;
-    for (int n = 0; n < 1500; ++n) {
-      fused.step();
-      split.compute_forces();
-      split.integrate();
-      if (n % 100 == 99) {
-        const std::string diff = first_disc_or_wall_difference(fused, split);
-        ASSERT_TRUE(diff.empty()) << "chain row " << chain_row << ", " << threads << " threads, cycle " << n + 1 << ": " << diff;
+    BoxSpec spec = squeezed_box();
+    spec.chain_row = chain_row;
+    System initial = make_box(spec);
+    initial.membranes[0].pressure = 2.0e4;  // Pa: the chain's follower pressure acts too
+    initial.params.local_damping = 0.3;     // the damped leapfrog
+    for (const int threads : {1, 2, 3}) {
+      const Threads t(threads);
+      System fused = initial, split = initial;
+      for (int n = 0; n < 1500; ++n) {
+        fused.step();
+        split.compute_forces();
+        split.integrate();
+        if (n % 100 == 99) {
+          const std::string diff = first_disc_or_wall_difference(fused, split);
+          ASSERT_TRUE(diff.empty()) << "chain row " << chain_row << ", " << threads << " threads, cycle " << n + 1
+                                    << ": " << diff;
+        }
       }
+      EXPECT_EQ(fused.rebuilds, split.rebuilds);
+      EXPECT_GT(fused.rebuilds, 10u) << "the lid made the discs move: rebuilds were exercised";
+      EXPECT_EQ(fused.cycle, 1500u);
     }
-    EXPECT_EQ(fused.rebuilds, split.rebuilds);
-    EXPECT_GT(fused.rebuilds, 10u) << "the lid made the discs move: rebuilds were exercised";
-    EXPECT_EQ(fused.cycle, 1500u);
-  }
   }
 }
 

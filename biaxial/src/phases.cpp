@@ -50,7 +50,9 @@ bool settle(System& sys, const Scene& sc, bool membranes, std::int64_t max_cycle
   double& target = st.target;
   const std::int64_t c0 = st.cycle;
   const auto t0 = Clock::now();
-  const auto servo = [&] { servo_walls(sys, !membranes, target, sc.preparation.servo_gain, sc.preparation.max_wall_speed); };
+  const auto servo = [&] {
+    servo_walls(sys, !membranes, target, sc.preparation.servo_gain, sc.preparation.max_wall_speed);
+  };
   for (std::int64_t c = c0 + 1; c <= max_cycles; ++c) {
     if (c % sc.preparation.check_every != 0) {
       // a cycle that measures nothing: one pass (System::step), the servo between its force pass

@@ -31,8 +31,8 @@ constexpr std::size_t disc_block = slices_per_block * ContactList::gather_lanes;
 // contact pass by the part that computes each contact, the disc pass by the parts' disc blocks),
 // so that a thread reads in one phase mostly what it wrote in the last. What it shares with the
 // others is kept on few cache lines: on a host whose cores are far apart (a line passed between
-// the two vCPUs of the Zen 5 host takes 385-640 ns), each line another core wrote costs a round
-// trip. So the discs walls and membranes act on (thread 0 moves them) lie together at the end of
+// the two vCPUs of the Zen 5 host took 290-640 ns when they were), each line another core wrote
+// costs a round trip. So the discs walls and membranes act on (thread 0 moves them) lie together at the end of
 // the arrays, and in each part the discs with a partner in another part lie together at its
 // start, as do the contacts that the part computes for such pairs. The layout has a fixed number
 // of parts, whatever the thread count, so that the arrays' order (and so every file) is the same
@@ -106,7 +106,8 @@ std::vector<std::uint32_t> System::thread_layout(std::vector<std::uint32_t> orde
   std::vector<std::uint8_t> hold(n, 0);
   for (const WallSpec& ws : walls)
     for (std::uint32_t k = 0; k < n; ++k)
-      if ((ws.groups & (1u << p.group[k])) && ws.wall.gap(p.x[k], p.y[k], p.radius[k]) < params.skin) hold[k] = 1;
+      if ((ws.groups & (1u << p.group[k])) && ws.wall.gap(p.x[k], p.y[k], p.radius[k]) < params.skin)
+        hold[k] = 1;
   for (const MembraneChain& m : membranes)
     for (const std::uint32_t id : m.ids)
       if (id < p.index_of.size()) hold[p.index_of[id]] = 1;
@@ -119,7 +120,8 @@ std::vector<std::uint32_t> System::thread_layout(std::vector<std::uint32_t> orde
     for (std::size_t q = part_begin_[u]; q < part_begin_[u + 1]; ++q) part[order[q]] = u;
   std::vector<std::uint8_t> border(n, 0);
   for (const PairIndex& q : pairs)
-    if (part[q.i] != part[q.j] && part[q.i] < layout_parts && part[q.j] < layout_parts) border[q.i] = border[q.j] = 1;
+    if (part[q.i] != part[q.j] && part[q.i] < layout_parts && part[q.j] < layout_parts)
+      border[q.i] = border[q.j] = 1;
   for (std::uint32_t u = 0; u < layout_parts; ++u)
     std::stable_partition(order.begin() + static_cast<std::ptrdiff_t>(part_begin_[u]),
                           order.begin() + static_cast<std::ptrdiff_t>(part_begin_[u + 1]),
@@ -135,7 +137,7 @@ void System::set_parts(std::size_t free_discs) {
   for (std::uint32_t u = 0; u < layout_parts; ++u) {
     const Block b = thread_block(blocks, static_cast<int>(u), static_cast<int>(layout_parts));
     part_begin_[u] = std::min(free_discs_, disc_block * b.begin);
-    std::fill(block_part_.begin() + static_cast<std::ptrdiff_t>(b.begin), block_part_.begin() + static_cast<std::ptrdiff_t>(b.end), static_cast<std::uint8_t>(u));
+    for (std::size_t q = b.begin; q < b.end; ++q) block_part_[q] = static_cast<std::uint8_t>(u);
   }
 }
 
@@ -150,7 +152,8 @@ std::uint32_t System::owner_part(std::uint32_t pa, std::uint32_t pb) {
 
 Block System::contact_block(int cls, std::size_t n, int t, int nt) const {
   const std::vector<std::size_t>& split = contact_split_[cls];
-  if (split.empty() || nt < 1 || layout_parts % static_cast<std::uint32_t>(nt) != 0) return thread_block(n, t, nt, 8);
+  if (split.empty() || nt < 1 || layout_parts % static_cast<std::uint32_t>(nt) != 0)
+    return thread_block(n, t, nt, 8);
   const std::size_t per = layout_parts / static_cast<std::size_t>(nt), tt = static_cast<std::size_t>(t);
   return {split[tt * per], split[(tt + 1) * per]};
 }
@@ -356,8 +359,8 @@ void System::step(const std::function<void()>& control) {
   if (held_sig_ != boundary_signature()) mark_boundary_discs();
   const auto t0 = std::chrono::steady_clock::now();
   // the disc pass: the slices of the discs not held (move_held_discs moves the others)
-  const std::size_t n = particles.size(),
-                    ns = std::min(contacts.slices(), (free_discs_ + ContactList::gather_lanes - 1) / ContactList::gather_lanes);
+  const std::size_t n = particles.size(), lanes = ContactList::gather_lanes;
+  const std::size_t ns = std::min(contacts.slices(), (free_discs_ + lanes - 1) / lanes);
   const double dt = params.dt, damping = params.local_damping;
   const LeapfrogScope scope{held_.data(), x_build_.data(), y_build_.data()};
   const int threads = threaded() ? team() : 1;

@@ -68,7 +68,8 @@ class BlockQueue {
     while (true) {
       bool left = false;  // blocks of others not yet taken
       for (int u = 1; u < nt_; ++u) {
-        const std::uint64_t v = share_[static_cast<std::size_t>((t + u) % nt_)].range.load(std::memory_order_relaxed);
+        const std::size_t other = static_cast<std::size_t>((t + u) % nt_);
+        const std::uint64_t v = share_[other].range.load(std::memory_order_relaxed);
         left = left || (v >> 32) < (v & 0xffffffffu);
       }
       if (!left) return false;
