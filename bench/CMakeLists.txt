@@ -14,6 +14,7 @@ add_executable(mdem_bench
   bench_cycle.cpp
   bench_scaling.cpp
   bench_integrate.cpp
+  bench_threads.cpp
 )
 target_link_libraries(mdem_bench PRIVATE mdem_biaxial benchmark::benchmark)
 # The biaxial test itself (the cached reference assembly, read with the state files of viz/): with
