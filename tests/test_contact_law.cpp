@@ -784,5 +784,49 @@ TEST(ContactLawGeometry, PrescribedDiscActsLikeWall) {
   EXPECT_NEAR(c.fn, law.kn * g.delta + cn * 0.1, 1e-9 * c.fn);
 }
 
+TEST(ContactLawBatch, ManyContactsAtOnceGiveTheBitsOfOneAtATime) {
+  // contact_laws() (one law's constants set up once, WallContacts::apply's path) against
+  // contact_law() contact by contact, over random frames that touch, slide, roll and open, for
+  // every variant, through 50 steps of history
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const std::size_t n = 64;
+  for (const LawVariant v : {LawVariant::full, LawVariant::no_rolling, LawVariant::frictionless}) {
+    ContactParams law = table1_law(5.0);
+    if (v == LawVariant::frictionless) law.mu = 0.0, law.alpha = 0.0;
+    if (v == LawVariant::no_rolling) law.alpha = 0.0;
+    ASSERT_EQ(variant_for(law), v);
+    std::vector<ContactHistory> one(n), many(n);
+    std::vector<ContactResult> r(n);
+    std::size_t sliding = 0, touching = 0;
+    for (int step = 0; step < 50; ++step) {
+      std::vector<ContactGeometry> g(n);
+      for (std::size_t q = 0; q < n; ++q) {
+        g[q] = frame_x(2e-5 * (u(rng) + 0.6), 5e-3, 4e-3, 0.1);
+        g[q].dvx = 0.05 * u(rng);
+        g[q].dvy = 100.0 * u(rng);  // m/s: a few steps of it reach the Coulomb limit
+        g[q].omega_i = 50.0 * u(rng);
+        g[q].omega_j = 50.0 * u(rng);
+        g[q].lever = 4.5e-3;
+      }
+      contact_laws(law, v, n, g.data(), many.data(), r.data(), 1e-6);
+      for (std::size_t q = 0; q < n; ++q) {
+        const ContactResult e = dispatch_variant(v, [&]<LawVariant V>() { return contact_law<V>(law, g[q], one[q], 1e-6); });
+        for (const auto& [a, b] : {std::pair{e.fn, r[q].fn}, {e.ft, r[q].ft}, {e.moment, r[q].moment},
+                                   {e.torque_i, r[q].torque_i}, {e.torque_j, r[q].torque_j}, {e.en, r[q].en},
+                                   {one[q].u_s, many[q].u_s}, {one[q].theta_r, many[q].theta_r}})
+          ASSERT_EQ(std::bit_cast<std::uint64_t>(a), std::bit_cast<std::uint64_t>(b)) << "contact " << q << ", step " << step;
+        ASSERT_EQ(e.touching, r[q].touching);
+        ASSERT_EQ(e.sliding, r[q].sliding);
+        ASSERT_EQ(e.rolling_slip, r[q].rolling_slip);
+        sliding += r[q].sliding ? 1 : 0;
+        touching += r[q].touching ? 1 : 0;
+      }
+    }
+    EXPECT_GT(touching, 500u);
+    EXPECT_GT(sliding, 50u);
+  }
+}
+
 }  // namespace
 }  // namespace mdem

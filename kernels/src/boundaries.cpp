@@ -38,21 +38,32 @@ void WallContacts::apply(Particles& p, const std::vector<WallSpec>& walls, doubl
     std::size_t e1 = e0;
     while (e1 < entries.size() && entries[e1].wall == w) ++e1;
     const WallSpec& ws = walls[w];
-    dispatch_variant(variant_for(ws.law), [&]<LawVariant V>() {
-      for (std::size_t q = e0; q < e1; ++q) {
-        Entry& e = entries[q];
-        const std::uint32_t k = e.particle;
-        const ContactGeometry g = disc_wall_geometry(ws.wall, p.x[k], p.y[k], p.vx[k], p.vy[k],
-                                                     p.omega[k], p.radius[k], 1.0 / p.inv_mass[k]);
-        e.delta = g.delta;
-        e.result = contact_law<V>(ws.law, g, e.history, dt);
-        const double tx = -g.ny, ty = g.nx;
-        // the disc is body i: it receives -(N n + T t)
-        p.fx[k] -= e.result.fn * g.nx + e.result.ft * tx;
-        p.fy[k] -= e.result.fn * g.ny + e.result.ft * ty;
-        p.torque[k] += e.result.torque_i;
-      }
-    });
+    // the wall's contacts through the law at once (its constants set up once), then their forces
+    const std::size_t n = e1 - e0;
+    geometry_.resize(n);
+    history_.resize(n);
+    result_.resize(n);
+    for (std::size_t q = 0; q < n; ++q) {
+      Entry& e = entries[e0 + q];
+      const std::uint32_t k = e.particle;
+      geometry_[q] = disc_wall_geometry(ws.wall, p.x[k], p.y[k], p.vx[k], p.vy[k], p.omega[k], p.radius[k],
+                                        1.0 / p.inv_mass[k]);
+      history_[q] = e.history;
+    }
+    contact_laws(ws.law, variant_for(ws.law), n, geometry_.data(), history_.data(), result_.data(), dt);
+    for (std::size_t q = 0; q < n; ++q) {
+      Entry& e = entries[e0 + q];
+      const std::uint32_t k = e.particle;
+      const ContactGeometry& g = geometry_[q];
+      e.delta = g.delta;
+      e.history = history_[q];
+      e.result = result_[q];
+      const double tx = -g.ny, ty = g.nx;
+      // the disc is body i: it receives -(N n + T t)
+      p.fx[k] -= e.result.fn * g.nx + e.result.ft * tx;
+      p.fy[k] -= e.result.fn * g.ny + e.result.ft * ty;
+      p.torque[k] += e.result.torque_i;
+    }
     e0 = e1;
   }
 }

@@ -13,9 +13,8 @@ HWY_BEFORE_NAMESPACE();
 namespace mdem::HWY_NAMESPACE {
 
 template <LawVariant V>
-ContactResult law_one(const ContactParams& p, const ContactGeometry& geometry, ContactHistory& h, double dt) {
+ContactResult law_one(const LawConstants<OneLane>& k, const ContactGeometry& geometry, ContactHistory& h) {
   const OneLane d;
-  const LawConstants<OneLane> k(d, p, dt);
   const Frame<OneLane> g{hn::Set(d, geometry.nx),      hn::Set(d, geometry.ny),
                          hn::Set(d, geometry.delta),   hn::Set(d, geometry.arm_i),
                          hn::Set(d, geometry.arm_j),   hn::Set(d, geometry.dvx),
@@ -37,6 +36,17 @@ ContactResult law_one(const ContactParams& p, const ContactGeometry& geometry, C
   r.sliding = hn::AllTrue(d, f.sliding);
   r.rolling_slip = hn::AllTrue(d, f.rolling_slip);
   return r;
+}
+template <LawVariant V>
+ContactResult law_one(const ContactParams& p, const ContactGeometry& geometry, ContactHistory& h, double dt) {
+  return law_one<V>(LawConstants<OneLane>(OneLane(), p, dt), geometry, h);
+}
+void LawsMany(const ContactParams& p, LawVariant v, std::size_t n, const ContactGeometry* g, ContactHistory* h,
+              ContactResult* r, double dt) {
+  const LawConstants<OneLane> k(OneLane(), p, dt);  // once for all n
+  dispatch_variant(v, [&]<LawVariant V>() {
+    for (std::size_t q = 0; q < n; ++q) r[q] = law_one<V>(k, g[q], h[q]);
+  });
 }
 
 // one exported function per variant: contact_law<V>() dispatches straight to its own
@@ -85,6 +95,7 @@ namespace mdem {
 HWY_EXPORT(LawFull);
 HWY_EXPORT(LawNoRolling);
 HWY_EXPORT(LawFrictionless);
+HWY_EXPORT(LawsMany);
 HWY_EXPORT(DiscDiscGeometry);
 HWY_EXPORT(RollingLeverOne);
 
@@ -104,6 +115,10 @@ ContactResult contact_law<LawVariant::frictionless>(const ContactParams& p, cons
   return HWY_DYNAMIC_DISPATCH(LawFrictionless)(p, g, h, dt);
 }
 
+void contact_laws(const ContactParams& p, LawVariant v, std::size_t n, const ContactGeometry* g, ContactHistory* h,
+                  ContactResult* r, double dt) {
+  if (n > 0) HWY_DYNAMIC_DISPATCH(LawsMany)(p, v, n, g, h, r, dt);
+}
 double rolling_lever(RollingLever lever, double r_i, double r_j, double delta, double length) {
   return HWY_DYNAMIC_DISPATCH(RollingLeverOne)(lever, r_i, r_j, delta, length);
 }

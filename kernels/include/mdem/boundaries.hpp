@@ -39,6 +39,12 @@ struct WallContacts {
   /// Force (N, per m) that the discs exert on wall w along its inward normal (> 0 when pushed).
   [[nodiscard]] double wall_load(std::uint32_t w) const;
   [[nodiscard]] std::size_t touching(std::uint32_t w) const;
+
+ private:
+  // apply()'s scratch, one wall's contacts at a time
+  std::vector<ContactGeometry> geometry_;
+  std::vector<ContactHistory> history_;
+  std::vector<ContactResult> result_;
 };
 
 /// A membrane: discs linked in a chain. Links are linear springs with a dashpot, resisting only

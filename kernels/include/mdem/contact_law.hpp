@@ -115,6 +115,11 @@ template <>
 ContactResult contact_law<LawVariant::frictionless>(const ContactParams&, const ContactGeometry&, ContactHistory&,
                                                     double);
 
+/// contact_law<v>() for n contacts of one law: g[q] and h[q] in, h[q] updated, r[q] out; the same
+/// bits, with the law's constants set up once for all of them instead of once a contact.
+void contact_laws(const ContactParams& p, LawVariant v, std::size_t n, const ContactGeometry* g, ContactHistory* h,
+                  ContactResult* r, double dt);
+
 /// Elastic energy stored in a contact (J per m of thickness), for F = -dE/dx checks.
 inline double contact_elastic_energy(const ContactParams& p, double delta, const ContactHistory& h) {
   const double d = delta > 0.0 ? delta : 0.0;
