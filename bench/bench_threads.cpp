@@ -34,6 +34,8 @@ void BM_line_round_trip(benchmark::State& state) {
   };
   Line line;
   std::atomic<bool> stop{false};
+  cpu_set_t before;  // this thread's CPUs, put back at the end (the process's other benchmarks)
+  const bool known = pthread_getaffinity_np(pthread_self(), sizeof before, &before) == 0;
   std::thread echo([&] {
     pin_to(1);
     std::int64_t seen = 0;
@@ -55,10 +57,7 @@ void BM_line_round_trip(benchmark::State& state) {
   }
   stop.store(true);
   echo.join();
-  cpu_set_t all;  // thread 0 back on every CPU (the process's other benchmarks)
-  CPU_ZERO(&all);
-  for (unsigned c = 0; c < std::thread::hardware_concurrency(); ++c) CPU_SET(c, &all);
-  (void)pthread_setaffinity_np(pthread_self(), sizeof all, &all);
+  if (known) (void)pthread_setaffinity_np(pthread_self(), sizeof before, &before);
 }
 BENCHMARK(BM_line_round_trip)->UseRealTime()->Apply(spread_statistics)->Unit(benchmark::kNanosecond);
 

@@ -47,6 +47,7 @@ void System::rebuild() {
   for (double r : p.radius) r_max = std::max(r_max, r);
   const double cell = 2.0 * r_max + params.skin;
   cells_.build(p, cell);
+  wall_contacts.rebuild(p, walls, params.skin);
   std::vector<PairIndex> pairs;
   if (params.reorder) {
     // discs sorted along a Z-order (Morton) curve of their cells: neighbours in space are close in
@@ -58,8 +59,10 @@ void System::rebuild() {
     const std::vector<std::uint32_t> curve = z_order_cells(cells_.nx, cells_.ny);
     cells_.scan = curve;
     pairs = candidate_pairs(p, cells_, params.skin, team());
+    mark_held();  // the discs the wall contacts just found, and the membranes'
     const std::vector<std::uint32_t> order = thread_layout(discs_in_cell_order(cells_, curve), pairs);
     p.permute(order);  // cells_ now lists the old indices: it is built afresh at every rebuild
+    for (WallContacts::Entry& e : wall_contacts.entries) e.particle = p.index_of[e.id];
     std::vector<std::uint32_t> where(order.size());
     for (std::uint32_t k = 0; k < order.size(); ++k) where[order[k]] = k;
     for (PairIndex& q : pairs) q = {where[q.i], where[q.j]};
@@ -79,7 +82,6 @@ void System::rebuild() {
     pairs = candidate_pairs(p, cells_, params.skin, team());
   }
   contacts.rebuild(p, pairs, params.pairs);
-  wall_contacts.rebuild(p, walls, params.skin);
   x_build_.assign(p.x.begin(), p.x.end());
   y_build_.assign(p.y.begin(), p.y.end());
   wall_x_build_.resize(walls.size());
@@ -100,19 +102,9 @@ void System::rebuild() {
 
 std::vector<std::uint32_t> System::thread_layout(std::vector<std::uint32_t> order,
                                                  const std::vector<PairIndex>& pairs) {
-  const Particles& p = particles;
-  const std::size_t n = p.size();
-  // the discs mark_boundary_discs() will hold: near a wall (its wall contacts' test) or on a membrane
-  std::vector<std::uint8_t> hold(n, 0);
-  for (const WallSpec& ws : walls)
-    for (std::uint32_t k = 0; k < n; ++k)
-      if ((ws.groups & (1u << p.group[k])) && ws.wall.gap(p.x[k], p.y[k], p.radius[k]) < params.skin)
-        hold[k] = 1;
-  for (const MembraneChain& m : membranes)
-    for (const std::uint32_t id : m.ids)
-      if (id < p.index_of.size()) hold[p.index_of[id]] = 1;
+  const std::size_t n = particles.size();
   const auto held_from =
-      std::stable_partition(order.begin(), order.end(), [&](std::uint32_t k) { return hold[k] == 0; });
+      std::stable_partition(order.begin(), order.end(), [&](std::uint32_t k) { return held_[k] == 0; });
   set_parts(static_cast<std::size_t>(held_from - order.begin()));
   // the parts, by the discs' places along the curve
   std::vector<std::uint32_t> part(n, layout_parts);
@@ -158,7 +150,7 @@ Block System::contact_block(int cls, std::size_t n, int t, int nt) const {
   return {split[tt * per], split[(tt + 1) * per]};
 }
 
-void System::mark_boundary_discs() {
+void System::mark_held() {
   const std::size_t n = particles.size();
   held_.assign(n, 0);
   for (const WallContacts::Entry& e : wall_contacts.entries)
@@ -166,6 +158,11 @@ void System::mark_boundary_discs() {
   for (const MembraneChain& m : membranes)
     for (const std::uint32_t id : m.ids)
       if (id < particles.index_of.size()) held_[particles.index_of[id]] = 1;
+}
+
+void System::mark_boundary_discs() {
+  const std::size_t n = particles.size();
+  mark_held();
   held_list_.clear();
   std::size_t free_discs = 0;  // past the last disc not held
   for (std::uint32_t k = 0; k < n; ++k) {
@@ -180,7 +177,7 @@ void System::mark_boundary_discs() {
     std::vector<std::size_t>& split = contact_split_[cls];
     split.assign(layout_parts + 1, classes[cls + 1] - classes[cls]);
     std::uint32_t at = 0;  // parts whose first contact is found
-    bool ordered = params.reorder && contacts.i.size() == contacts.size() && contacts.j.size() == contacts.size();
+    bool ordered = params.reorder && contacts.j.size() == contacts.size();
     for (std::size_t c = classes[cls]; ordered && c < classes[cls + 1]; ++c) {
       const std::uint32_t o = owner_part(part_of(contacts.i[c]), part_of(contacts.j[c]));
       if (o + 1 < at) ordered = false;

@@ -131,8 +131,8 @@ class System {
  private:
   void rebuild();
   /// The array order of a rebuild with params.reorder, from `order` (the discs, by their current
-  /// index, along the Z curve of the cells) and the candidate pairs (current indices): the discs
-  /// walls and membranes act on last, the others in layout_parts parts of whole disc blocks, each
+  /// index, along the Z curve of the cells), the candidate pairs (current indices) and held_
+  /// (mark_held() on the current arrays): the discs walls and membranes act on last, the others in layout_parts parts of whole disc blocks, each
   /// part's discs with a candidate partner in another part first (see layout_parts).
   [[nodiscard]] std::vector<std::uint32_t> thread_layout(std::vector<std::uint32_t> order,
                                                          const std::vector<PairIndex>& pairs);
@@ -150,7 +150,10 @@ class System {
   [[nodiscard]] bool needs_rebuild() const;
   /// The largest squared displacement (m^2) of a disc from its place at the last rebuild.
   [[nodiscard]] double max_displacement2() const;
-  /// Marks the discs that walls and membranes act on (held back in the disc pass of step()).
+  /// held_: the discs in a wall contact or on a membrane.
+  void mark_held();
+  /// Marks the discs that walls and membranes act on (held back in the disc pass of step()), and
+  /// the layout's parts and contact splits that go with the arrays.
   void mark_boundary_discs();
   /// What mark_boundary_discs() depends on, in short (the sizes of the wall contacts and chains):
   /// a change without a rebuild (walls or membranes edited) marks them again.
@@ -165,8 +168,8 @@ class System {
   void boundary_forces();
   /// The held discs' cycle after the contact pass (with `gather`: their forces and the boundary
   /// forces first, then `control` if any, else only the step): their step, the walls', the
-  /// membrane ends'. Returns the
-  /// held discs' largest squared displacement from the last rebuild (m^2).
+  /// membrane ends'. Returns the held discs' largest squared displacement from the last rebuild
+  /// (m^2).
   double move_held_discs(bool gather, const std::function<void()>& control = nullptr);
   /// The rest of integrate() after the discs not held moved, d2 their largest squared
   /// displacement: move_held_discs(false), the neighbour check's value, the cycle count.
