@@ -304,6 +304,62 @@ TEST(ContactsKernels, ReferenceAgreesWithFast) {
   }
 }
 
+TEST(ContactsKernels, BlocksOfOpenContactsSkippedGiveTheLawsBits) {
+  // System::step()'s pass (Store::forces) skips the law for a block of contacts whose discs all
+  // stand apart, and the rebuild puts the pairs open at that time after the touching ones, so
+  // that such blocks form. The skipped blocks must give what the law gives an open contact: the
+  // springs forgotten (+0, even those the last cycle had loaded), forces and torques of zero, and
+  // so the gathered disc forces bit for bit those of compute_forces(), which runs the law on
+  // every contact (Store::all).
+  const Threads one(1);
+  BoxSpec spec;
+  spec.nx = 40;
+  spec.ny = 30;
+  spec.seed = 21;
+  spec.side_walls = false;
+  spec.lid_speed = 0.5;
+  spec.chain_row = 12;
+  System s = make_box(spec);
+  for (int n = 0; n < 200; ++n) s.step();
+  // the blocks of eight contacts the pass will find all open (at least those: a lane count of
+  // four splits each in two), counted from a measured pass of the same state
+  System measured = s;
+  measured.compute_forces();
+  ASSERT_EQ(measured.rebuilds, s.rebuilds) << "a cycle without a rebuild: the same contact arrays";
+  const ContactList& m = measured.contacts;
+  std::size_t open_blocks = 0, loaded = 0;
+  const std::size_t class_begin[2] = {0, m.n_specimen}, class_end[2] = {m.n_specimen, m.size()};
+  for (int cls = 0; cls < 2; ++cls)
+    for (std::size_t c = class_begin[cls]; c + 8 <= class_end[cls]; c += 8) {
+      bool open = true;
+      for (std::size_t q = c; q < c + 8; ++q) open = open && !(m.state[q] & ContactState::touching);
+      if (!open) continue;
+      ++open_blocks;
+      s.contacts.u_s[c] = 1e-7;  // m: a spring the block's law would reset
+      s.contacts.theta_r[c + 1] = -1e-4;
+      loaded += 2;
+    }
+  EXPECT_GT(open_blocks, 20u) << "of " << m.size() / 8 << " blocks";
+
+  System all = s, forces = s;
+  all.compute_forces();
+  forces.step();
+  ASSERT_EQ(forces.rebuilds, s.rebuilds);
+  const ContactList &a = all.contacts, &f = forces.contacts;
+  ASSERT_EQ(a.size(), f.size());
+  for (std::size_t c = 0; c < a.size(); ++c) {
+    ASSERT_TRUE(same_bits(a.u_s[c], f.u_s[c]) && same_bits(a.theta_r[c], f.theta_r[c])) << "contact " << c;
+    for (std::size_t q = 0; q < 4; ++q) ASSERT_EQ(a.result4[4 * c + q], f.result4[4 * c + q]) << "contact " << c;
+  }
+  const Particles &pa = all.particles, &pf = forces.particles;
+  for (std::size_t k = 0; k < pa.size(); ++k)
+    ASSERT_TRUE(same_bits(pa.fx[k], pf.fx[k]) && same_bits(pa.fy[k], pf.fy[k]) &&
+                same_bits(pa.torque[k], pf.torque[k]))
+        << "disc " << pa.id[k];
+  std::printf("%zu of %zu blocks of eight contacts all open, %zu springs set in them\n", open_blocks,
+              a.size() / 8, loaded);
+}
+
 TEST(ContactsKernels, PairConstantsFollowRadiusGrowth) {
   // The fast pass reads each pair's radii, effective radius and sqrt(m_eff) from the contact
   // list (set at rebuild); the reference computes them from the discs. While the radii grow by

@@ -180,18 +180,31 @@ HWY_INLINE Vec<D> lever_arm(D d, RollingLever kind, double length, Vec<D> ri, Ve
   }
 }
 
+/// Where two discs' centres are, one from the other: j - i, its length and the overlap delta =
+/// r_i + r_j - |j - i| (> 0: they touch). The first step of pair_frame(), which the fast pass
+/// also takes alone to find the blocks of open contacts.
+template <class D>
+struct Reach {
+  Vec<D> dx, dy, dist, delta;  // m
+};
+template <class D>
+HWY_INLINE Reach<D> pair_reach(Vec<D> xi, Vec<D> yi, Vec<D> xj, Vec<D> yj, Vec<D> r_i, Vec<D> r_j) {
+  const Vec<D> dx = hn::Sub(xj, xi), dy = hn::Sub(yj, yi);
+  const Vec<D> dist = hn::Sqrt(hn::MulAdd(dx, dx, hn::Mul(dy, dy)));
+  return {dx, dy, dist, hn::Sub(hn::Add(r_i, r_j), dist)};
+}
+
 /// The disc-disc front end (disc_disc_geometry()).
 template <class D>
 HWY_INLINE Frame<D> pair_frame(D d, const Disc<D>& i, const Disc<D>& j, const PairConstants<D>& c,
                                RollingLever kind, double length) {
   const Vec<D> half = hn::Set(d, 0.5), one = hn::Set(d, 1.0);
   Frame<D> g;
-  const Vec<D> dx = hn::Sub(j.x, i.x), dy = hn::Sub(j.y, i.y);
-  const Vec<D> dist = hn::Sqrt(hn::MulAdd(dx, dx, hn::Mul(dy, dy)));
-  const Vec<D> inv = hn::Div(one, dist);
-  g.nx = hn::Mul(dx, inv);
-  g.ny = hn::Mul(dy, inv);
-  g.delta = hn::Sub(hn::Add(c.r_i, c.r_j), dist);
+  const Reach<D> r = pair_reach<D>(i.x, i.y, j.x, j.y, c.r_i, c.r_j);
+  const Vec<D> inv = hn::Div(one, r.dist);
+  g.nx = hn::Mul(r.dx, inv);
+  g.ny = hn::Mul(r.dy, inv);
+  g.delta = r.delta;
   g.arm_i = hn::NegMulAdd(half, g.delta, c.r_i);
   g.arm_j = hn::NegMulAdd(half, g.delta, c.r_j);
   g.dvx = hn::Sub(j.vx, i.vx);

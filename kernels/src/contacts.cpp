@@ -31,10 +31,10 @@ HWY_INLINE Vec<D> load_side(D d, const aligned_vector<double>& field, const std:
   }
 }
 
+/// The motion of the discs side[c, c + lanes) refers to, their places already loaded.
 template <class D>
-HWY_INLINE Disc<D> load_discs(D d, const Particles& s, const std::uint32_t* side, std::size_t c) {
-  return {load_side(d, s.x, side, c), load_side(d, s.y, side, c), load_side(d, s.vx, side, c),
-          load_side(d, s.vy, side, c), load_side(d, s.omega, side, c)};
+HWY_INLINE Disc<D> load_motion(D d, const Particles& s, const std::uint32_t* side, std::size_t c, Vec<D> x, Vec<D> y) {
+  return {x, y, load_side(d, s.vx, side, c), load_side(d, s.vy, side, c), load_side(d, s.omega, side, c)};
 }
 
 /// The pair constants of contacts [c, c + lanes) from their discs' radii and masses.
@@ -72,8 +72,25 @@ template <LawVariant V, bool Kept, Store S, class D>
 HWY_INLINE void contact_block(D d, const LawConstants<D>& k, RollingLever lever, double length,
                               const Particles& s, ContactList& cl, std::size_t c) {
   const PairConstants<D> pc = Kept ? load_constants(d, cl, c) : compute_constants(d, s, cl, c);
+  const std::uint32_t *side_i = cl.i.data(), *side_j = cl.j.data();
+  const Vec<D> xi = load_side(d, s.x, side_i, c), yi = load_side(d, s.y, side_i, c);
+  const Vec<D> xj = load_side(d, s.x, side_j, c), yj = load_side(d, s.y, side_j, c);
+  if constexpr (S == Store::forces) {
+    // Every contact of the block open: what the law gives an open contact, without the law (no
+    // force, no torque, springs forgotten). Only the sign of a zero force can differ from the
+    // law's (0 n_x - 0 n_y), and the gather only adds these to sums that start at +0, where a
+    // zero of either sign changes no bit. Store::all stores the law's own zeros.
+    if (hn::AllFalse(d, hn::Gt(pair_reach<D>(xi, yi, xj, yj, pc.r_i, pc.r_j).delta, hn::Zero(d)))) {
+      const Vec<D> zero = hn::Zero(d);
+      hn::StoreU(zero, d, cl.u_s.data() + c);
+      hn::StoreU(zero, d, cl.theta_r.data() + c);
+      double* r4 = cl.result4.data() + 4 * c;
+      for (std::size_t q = 0; q < 4; ++q) hn::StoreU(zero, d, r4 + q * hn::Lanes(d));
+      return;
+    }
+  }
   const Frame<D> g =
-      pair_frame(d, load_discs(d, s, cl.i.data(), c), load_discs(d, s, cl.j.data(), c), pc, lever, length);
+      pair_frame(d, load_motion(d, s, side_i, c, xi, yi), load_motion(d, s, side_j, c, xj, yj), pc, lever, length);
   Vec<D> u_s = hn::LoadU(d, cl.u_s.data() + c), theta_r = hn::LoadU(d, cl.theta_r.data() + c);
   const Forces<D> f = law<V>(d, k, g, u_s, theta_r);
   hn::StoreU(u_s, d, cl.u_s.data() + c);

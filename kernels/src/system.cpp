@@ -66,12 +66,17 @@ void System::rebuild() {
     std::vector<std::uint32_t> where(order.size());
     for (std::uint32_t k = 0; k < order.size(); ++k) where[order[k]] = k;
     for (PairIndex& q : pairs) q = {where[q.i], where[q.j]};
-    // by the part that computes them, those across parts first in each (a counting sort)
+    // by the part that computes them, those across parts first in each, and in each of those
+    // the pairs that touch now before those that do not (a counting sort): the open ones stay
+    // open for most of the cycles to the next rebuild, and the fast pass skips the blocks of
+    // eight (four on AVX2) it finds all open
     std::vector<std::uint8_t> rank(pairs.size());
-    std::vector<std::size_t> at(2 * layout_parts + 1, 0);
+    std::vector<std::size_t> at(4 * layout_parts + 1, 0);
     for (std::size_t q = 0; q < pairs.size(); ++q) {
-      const std::uint32_t pa = part_of(pairs[q].i), pb = part_of(pairs[q].j);
-      rank[q] = static_cast<std::uint8_t>(2 * owner_part(pa, pb) + (pa == pb ? 1 : 0));
+      const std::uint32_t a = pairs[q].i, b = pairs[q].j, pa = part_of(a), pb = part_of(b);
+      const double dx = p.x[b] - p.x[a], dy = p.y[b] - p.y[a], reach = p.radius[a] + p.radius[b];
+      const bool open = dx * dx + dy * dy >= reach * reach;
+      rank[q] = static_cast<std::uint8_t>(4 * owner_part(pa, pb) + (pa == pb ? 2 : 0) + (open ? 1 : 0));
       ++at[rank[q] + 1];
     }
     for (std::size_t r = 1; r < at.size(); ++r) at[r] += at[r - 1];

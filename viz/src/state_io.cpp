@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
@@ -48,7 +49,9 @@ void put_law(Writer& w, const ContactParams& c) {
   w.pod(out);
 }
 
-void write_system(Writer& w, const System& sys) {
+// by_key: the contacts in key order, so that a state file does not depend on the order the
+// arrays keep them in (a checkpoint keeps that order: it restarts on the arrays as they are)
+void write_system(Writer& w, const System& sys, bool by_key) {
   const Particles& p = sys.particles;
   w.pod<std::uint64_t>(sys.cycle);
   w.vec(p.x); w.vec(p.y); w.vec(p.vx); w.vec(p.vy); w.vec(p.omega); w.vec(p.theta);
@@ -56,7 +59,17 @@ void write_system(Writer& w, const System& sys) {
   w.vec(p.inv_inertia); w.vec(p.id); w.vec(p.group); w.vec(p.chain); w.vec(p.tracer);
   w.vec(p.index_of);
   const ContactList& cl = sys.contacts;
-  w.vec(cl.key); w.vec(cl.u_s); w.vec(cl.theta_r);
+  std::vector<std::uint32_t> order(cl.key.size());
+  if (by_key) order = cl.contacts_in_key_order();
+  else std::iota(order.begin(), order.end(), 0u);
+  aligned_vector<std::uint64_t> key(order.size());
+  aligned_vector<double> u_s(order.size()), theta_r(order.size());
+  for (std::size_t q = 0; q < order.size(); ++q) {
+    key[q] = cl.key[order[q]];
+    u_s[q] = cl.u_s[order[q]];
+    theta_r[q] = cl.theta_r[order[q]];
+  }
+  w.vec(key); w.vec(u_s); w.vec(theta_r);
   w.pod<std::uint64_t>(sys.walls.size());
   for (const WallSpec& ws : sys.walls) {
     w.pod(ws.wall);
@@ -150,7 +163,7 @@ std::string hash_hex(const std::string& text) {
 
 void save_state(const std::filesystem::path& file, const System& sys, const StateMeta& meta) {
   Writer w;
-  write_system(w, sys);
+  write_system(w, sys, true);
   write_meta(w, meta);
   binary::write_file(file, state_kind, format_version, w.data());
 }
@@ -167,7 +180,7 @@ StateMeta load_state(const std::filesystem::path& file, System& sys) {
 void save_checkpoint(const std::filesystem::path& file, const System& sys, const StateMeta& meta,
                      const StateLabels& labels) {
   Writer w;
-  write_system(w, sys);
+  write_system(w, sys, false);
   // the candidate pairs as they are and the rebuild bookkeeping: an exact restart
   const ContactList& cl = sys.contacts;
   w.vec(cl.i); w.vec(cl.j); w.pod<std::uint64_t>(cl.n_specimen);
