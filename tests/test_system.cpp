@@ -148,7 +148,8 @@ TEST(SystemCycle, TheThreadLayoutKeepsWhatThreadsShareTogether) {
   // After each rebuild (system.cpp, "The thread layout"): the discs walls and membranes act on at
   // the end of the arrays, the others in parts of whole 256-disc blocks, each part's discs with
   // a partner in another part at its start; the contacts of each class in the order of the part
-  // that computes them, those across parts first in each. And the same order on 1 and 2 threads.
+  // that computes them, those across parts first in each, and in each of those by disc i (the
+  // touching pairs, then the open ones). And the same order on 1 and 2 threads.
   BoxSpec spec = squeezed_box();
   spec.nx = 48;  // 1920 discs: 6 blocks of the disc pass not held, parts of 1 or 2 blocks
   spec.ny = 40;
@@ -209,12 +210,17 @@ TEST(SystemCycle, TheThreadLayoutKeepsWhatThreadsShareTogether) {
     EXPECT_EQ(split[parts], from[cls + 1] - from[cls]);
     for (std::uint32_t u = 0; u < parts; ++u) {
       bool crossing = true;  // still among the part's contacts across parts
+      int descents = 0;      // in the group so far: i falls once, from the touching to the open pairs
       for (std::size_t c = from[cls] + split[u]; c < from[cls] + split[u + 1]; ++c) {
         const std::uint32_t pi = part(s.contacts.i[c]), pj = part(s.contacts.j[c]);
         const std::uint32_t owner = std::min(pi, pj) < parts ? std::min(pi, pj) : 0;
         ASSERT_EQ(owner, u) << "class " << cls << ", contact " << c;
-        if (pi == pj) crossing = false;
-        else EXPECT_TRUE(crossing) << "class " << cls << ", contact " << c << " across parts after one within";
+        if (pi == pj && crossing) crossing = false, descents = 0;
+        else if (pi != pj) EXPECT_TRUE(crossing) << "class " << cls << ", contact " << c << " across parts after one within";
+        if (c > from[cls] + split[u] && s.contacts.i[c] < s.contacts.i[c - 1] && (pi != pj) == crossing &&
+            (part(s.contacts.i[c - 1]) != part(s.contacts.j[c - 1])) == crossing)
+          ++descents;
+        EXPECT_LE(descents, 1) << "class " << cls << ", contact " << c << ": by disc i, touching then open";
       }
     }
   }

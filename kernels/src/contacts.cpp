@@ -31,10 +31,48 @@ HWY_INLINE Vec<D> load_side(D d, const aligned_vector<double>& field, const std:
   }
 }
 
+/// The discs side[c, c + lanes) refers to, for loading their values: when they lie within one
+/// vector's width of the first of them (the contacts are sorted by disc i in each group of the
+/// thread layout, so a block's discs i mostly do), `base` and each lane's offset from it, so that
+/// a field's values are one load and a permutation; else a gather (the same values either way).
+template <class D>
+struct Side {
+  const std::uint32_t* side;
+  std::size_t c;
+  bool window;
+  std::size_t base;
+  decltype(hn::IndicesFromVec(D(), hn::Zero(hn::Rebind<std::int64_t, D>()))) offset;
+};
+template <class D>
+HWY_INLINE Side<D> side_of(D d, const std::uint32_t* side, std::size_t c, std::size_t n) {
+  Side<D> r{side, c, false, 0, {}};
+  if constexpr (hn::MaxLanes(D()) > 1) {
+    const hn::Rebind<std::uint32_t, D> du32;
+    const hn::Rebind<std::int64_t, D> di64;
+    const auto v = hn::LoadU(du32, side + c);
+    const std::uint32_t lo = hn::GetLane(hn::MinOfLanes(du32, v)), hi = hn::GetLane(hn::MaxOfLanes(du32, v));
+    const std::size_t lanes = hn::Lanes(d);
+    if (hi - lo < lanes && std::size_t{lo} + lanes <= n) {
+      r.window = true;
+      r.base = lo;
+      const auto off = hn::BitCast(di64, hn::PromoteTo(hn::Rebind<std::uint64_t, D>(), hn::Sub(v, hn::Set(du32, lo))));
+      r.offset = hn::IndicesFromVec(d, off);
+    }
+  }
+  return r;
+}
+template <class D>
+HWY_INLINE Vec<D> load_at(D d, const aligned_vector<double>& field, const Side<D>& s) {
+  if constexpr (hn::MaxLanes(D()) > 1) {
+    if (s.window) return hn::TableLookupLanes(hn::LoadU(d, field.data() + s.base), s.offset);
+  }
+  return load_side(d, field, s.side, s.c);
+}
+
 /// The motion of the discs side[c, c + lanes) refers to, their places already loaded.
 template <class D>
-HWY_INLINE Disc<D> load_motion(D d, const Particles& s, const std::uint32_t* side, std::size_t c, Vec<D> x, Vec<D> y) {
-  return {x, y, load_side(d, s.vx, side, c), load_side(d, s.vy, side, c), load_side(d, s.omega, side, c)};
+HWY_INLINE Disc<D> load_motion(D d, const Particles& s, const Side<D>& side, Vec<D> x, Vec<D> y) {
+  return {x, y, load_at(d, s.vx, side), load_at(d, s.vy, side), load_at(d, s.omega, side)};
 }
 
 /// The pair constants of contacts [c, c + lanes) from their discs' radii and masses.
@@ -73,8 +111,9 @@ HWY_INLINE void contact_block(D d, const LawConstants<D>& k, RollingLever lever,
                               const Particles& s, ContactList& cl, std::size_t c) {
   const PairConstants<D> pc = Kept ? load_constants(d, cl, c) : compute_constants(d, s, cl, c);
   const std::uint32_t *side_i = cl.i.data(), *side_j = cl.j.data();
-  const Vec<D> xi = load_side(d, s.x, side_i, c), yi = load_side(d, s.y, side_i, c);
-  const Vec<D> xj = load_side(d, s.x, side_j, c), yj = load_side(d, s.y, side_j, c);
+  const Side<D> si = side_of(d, side_i, c, s.size()), sj = side_of(d, side_j, c, s.size());
+  const Vec<D> xi = load_at(d, s.x, si), yi = load_at(d, s.y, si);
+  const Vec<D> xj = load_at(d, s.x, sj), yj = load_at(d, s.y, sj);
   if constexpr (S == Store::forces) {
     // Every contact of the block open: what the law gives an open contact, without the law (no
     // force, no torque, springs forgotten). Only the sign of a zero force can differ from the
@@ -90,7 +129,7 @@ HWY_INLINE void contact_block(D d, const LawConstants<D>& k, RollingLever lever,
     }
   }
   const Frame<D> g =
-      pair_frame(d, load_motion(d, s, side_i, c, xi, yi), load_motion(d, s, side_j, c, xj, yj), pc, lever, length);
+      pair_frame(d, load_motion(d, s, si, xi, yi), load_motion(d, s, sj, xj, yj), pc, lever, length);
   Vec<D> u_s = hn::LoadU(d, cl.u_s.data() + c), theta_r = hn::LoadU(d, cl.theta_r.data() + c);
   const Forces<D> f = law<V>(d, k, g, u_s, theta_r);
   hn::StoreU(u_s, d, cl.u_s.data() + c);

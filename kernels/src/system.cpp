@@ -67,9 +67,19 @@ void System::rebuild() {
     for (std::uint32_t k = 0; k < order.size(); ++k) where[order[k]] = k;
     for (PairIndex& q : pairs) q = {where[q.i], where[q.j]};
     // by the part that computes them, those across parts first in each, and in each of those
-    // the pairs that touch now before those that do not (a counting sort): the open ones stay
-    // open for most of the cycles to the next rebuild, and the fast pass skips the blocks of
-    // eight (four on AVX2) it finds all open
+    // the pairs that touch now before those that do not: the open ones stay open for most of
+    // the cycles to the next rebuild, and the fast pass skips the blocks of eight (four on
+    // AVX2) it finds all open. In each group by disc i (two counting sorts, by i, then stably
+    // by group), so that a block's discs i lie within a vector's width of each other: the fast
+    // pass then loads them as one vector and permutes it, in place of a gather.
+    {
+      std::vector<std::size_t> at_i(p.size() + 1, 0);
+      for (const PairIndex& q : pairs) ++at_i[q.i + 1];
+      for (std::size_t k = 1; k < at_i.size(); ++k) at_i[k] += at_i[k - 1];
+      std::vector<PairIndex> by_i(pairs.size());
+      for (const PairIndex& q : pairs) by_i[at_i[q.i]++] = q;
+      pairs.swap(by_i);
+    }
     std::vector<std::uint8_t> rank(pairs.size());
     std::vector<std::size_t> at(4 * layout_parts + 1, 0);
     for (std::size_t q = 0; q < pairs.size(); ++q) {
