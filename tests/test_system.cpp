@@ -215,8 +215,12 @@ TEST(SystemCycle, TheThreadLayoutKeepsWhatThreadsShareTogether) {
         const std::uint32_t pi = part(s.contacts.i[c]), pj = part(s.contacts.j[c]);
         const std::uint32_t owner = std::min(pi, pj) < parts ? std::min(pi, pj) : 0;
         ASSERT_EQ(owner, u) << "class " << cls << ", contact " << c;
-        if (pi == pj && crossing) crossing = false, descents = 0;
-        else if (pi != pj) EXPECT_TRUE(crossing) << "class " << cls << ", contact " << c << " across parts after one within";
+        if (pi == pj && crossing) {
+          crossing = false;
+          descents = 0;
+        } else if (pi != pj) {
+          EXPECT_TRUE(crossing) << "class " << cls << ", contact " << c << " across parts after one within";
+        }
         if (c > from[cls] + split[u] && s.contacts.i[c] < s.contacts.i[c - 1] && (pi != pj) == crossing &&
             (part(s.contacts.i[c - 1]) != part(s.contacts.j[c - 1])) == crossing)
           ++descents;
