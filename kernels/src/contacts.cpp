@@ -178,8 +178,8 @@ struct EntryForces {
   Vec<D> fx, fy, tq;
 };
 template <class D, class VI>
-HWY_INLINE EntryForces<D> load_entries(D d, const double* r4, VI entry, Mask<D> side) {
-  constexpr std::size_t N = hn::MaxLanes(D());
+HWY_INLINE EntryForces<D> load_entries(D d, const double* r4, VI entry, [[maybe_unused]] Mask<D> side) {
+  [[maybe_unused]] constexpr std::size_t N = hn::MaxLanes(D());
 #if HWY_TARGET == HWY_AVX2 || HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
   if constexpr (N == 4 || N == 8) {
     HWY_ALIGN std::int64_t e[N];
