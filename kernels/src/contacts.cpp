@@ -111,7 +111,8 @@ HWY_INLINE void contact_block(D d, const LawConstants<D>& k, RollingLever lever,
                               const Particles& s, ContactList& cl, std::size_t c) {
   const PairConstants<D> pc = Kept ? load_constants(d, cl, c) : compute_constants(d, s, cl, c);
   const std::uint32_t *side_i = cl.i.data(), *side_j = cl.j.data();
-  const Side<D> si = side_of(d, side_i, c, s.size()), sj = side_of(d, side_j, c, s.size());
+  // the discs j, spread along the curve, lie within a vector's width in 1 % of the blocks: gathered
+  const Side<D> si = side_of(d, side_i, c, s.size()), sj{side_j, c, false, 0, {}};
   const Vec<D> xi = load_at(d, s.x, si), yi = load_at(d, s.y, si);
   const Vec<D> xj = load_at(d, s.x, sj), yj = load_at(d, s.y, sj);
   if constexpr (S == Store::forces) {
@@ -476,8 +477,13 @@ void ContactList::copy_results_for_gather() {
 }
 
 std::vector<std::uint32_t> ContactList::contacts_in_key_order() const {
-  if (is_key_order(key, key_order)) return key_order;
   std::vector<std::uint32_t> order;
+  if (key.empty()) {  // set up by hand without keys: the arrays' order
+    order.resize(size());
+    std::iota(order.begin(), order.end(), 0u);
+    return order;
+  }
+  if (is_key_order(key, key_order)) return key_order;
   sort_by_key(key, order);
   return order;
 }

@@ -32,12 +32,21 @@ constexpr std::size_t disc_block = slices_per_block * ContactList::gather_lanes;
 // so that a thread reads in one phase mostly what it wrote in the last. What it shares with the
 // others is kept on few cache lines: on a host whose cores are far apart (a line passed between
 // the two vCPUs of the Zen 5 host took 290-640 ns when they were), each line another core wrote
-// costs a round trip. So the discs walls and membranes act on (thread 0 moves them) lie together at the end of
-// the arrays, and in each part the discs with a partner in another part lie together at its
-// start, as do the contacts that the part computes for such pairs. The layout has a fixed number
+// costs a round trip. So the discs walls and membranes act on (thread 0 moves them) lie together
+// at the end of the arrays, and in each part the discs with a partner in another part lie
+// together at its start, as do the contacts that the part computes for such pairs. The layout has a fixed number
 // of parts, whatever the thread count, so that the arrays' order (and so every file) is the same
 // on any count; nt threads take layout_parts / nt parts each when nt divides it (else an even
 // share of the contacts: the same bits, only more shared lines). System::layout_parts parts.
+// pairs in increasing key[q] < buckets, pairs of equal keys in the order they had.
+void stable_counting_sort(std::vector<PairIndex>& pairs, const std::vector<std::uint32_t>& key, std::size_t buckets) {
+  std::vector<std::size_t> at(buckets + 1, 0);
+  for (const std::uint32_t k : key) ++at[k + 1];
+  for (std::size_t b = 1; b < at.size(); ++b) at[b] += at[b - 1];
+  std::vector<PairIndex> sorted(pairs.size());
+  for (std::size_t q = 0; q < pairs.size(); ++q) sorted[at[key[q]]++] = pairs[q];
+  pairs.swap(sorted);
+}
 }  // namespace
 
 void System::rebuild() {
@@ -72,27 +81,16 @@ void System::rebuild() {
     // AVX2) it finds all open. In each group by disc i (two counting sorts, by i, then stably
     // by group), so that a block's discs i lie within a vector's width of each other: the fast
     // pass then loads them as one vector and permutes it, in place of a gather.
-    {
-      std::vector<std::size_t> at_i(p.size() + 1, 0);
-      for (const PairIndex& q : pairs) ++at_i[q.i + 1];
-      for (std::size_t k = 1; k < at_i.size(); ++k) at_i[k] += at_i[k - 1];
-      std::vector<PairIndex> by_i(pairs.size());
-      for (const PairIndex& q : pairs) by_i[at_i[q.i]++] = q;
-      pairs.swap(by_i);
-    }
-    std::vector<std::uint8_t> rank(pairs.size());
-    std::vector<std::size_t> at(4 * layout_parts + 1, 0);
+    std::vector<std::uint32_t> key(pairs.size());
+    for (std::size_t q = 0; q < pairs.size(); ++q) key[q] = pairs[q].i;
+    stable_counting_sort(pairs, key, p.size());
     for (std::size_t q = 0; q < pairs.size(); ++q) {
       const std::uint32_t a = pairs[q].i, b = pairs[q].j, pa = part_of(a), pb = part_of(b);
       const double dx = p.x[b] - p.x[a], dy = p.y[b] - p.y[a], reach = p.radius[a] + p.radius[b];
       const bool open = dx * dx + dy * dy >= reach * reach;
-      rank[q] = static_cast<std::uint8_t>(4 * owner_part(pa, pb) + (pa == pb ? 2 : 0) + (open ? 1 : 0));
-      ++at[rank[q] + 1];
+      key[q] = 4 * owner_part(pa, pb) + (pa == pb ? 2 : 0) + (open ? 1 : 0);
     }
-    for (std::size_t r = 1; r < at.size(); ++r) at[r] += at[r - 1];
-    std::vector<PairIndex> sorted(pairs.size());
-    for (std::size_t q = 0; q < pairs.size(); ++q) sorted[at[rank[q]]++] = pairs[q];
-    pairs.swap(sorted);
+    stable_counting_sort(pairs, key, 4 * layout_parts);
   } else {
     pairs = candidate_pairs(p, cells_, params.skin, team());
   }

@@ -1,7 +1,6 @@
 #include "mdem/viz/particles_vtu.hpp"
 
 #include <cmath>
-#include <numeric>
 #include <stdexcept>
 #include <string>
 
@@ -53,12 +52,8 @@ void check_contact_list(const ContactList& cl) {
 
 ContactLines touching_contacts(const ContactList& cl) {
   check_contact_list(cl);
-  // in key order, not the arrays' (a list set up by hand without keys: the arrays' order)
-  std::vector<std::uint32_t> order(cl.size());
-  if (cl.key.size() == cl.size()) order = cl.contacts_in_key_order();
-  else std::iota(order.begin(), order.end(), 0u);
   ContactLines lines;
-  for (const std::uint32_t c : order) {
+  for (const std::uint32_t c : cl.contacts_in_key_order()) {  // not the arrays' order
     if ((cl.state[c] & ContactState::touching) == 0) continue;
     lines.a.push_back(cl.i[c]);
     lines.b.push_back(cl.j[c]);

@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <numeric>
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
@@ -59,17 +58,19 @@ void write_system(Writer& w, const System& sys, bool by_key) {
   w.vec(p.inv_inertia); w.vec(p.id); w.vec(p.group); w.vec(p.chain); w.vec(p.tracer);
   w.vec(p.index_of);
   const ContactList& cl = sys.contacts;
-  std::vector<std::uint32_t> order(cl.key.size());
-  if (by_key) order = cl.contacts_in_key_order();
-  else std::iota(order.begin(), order.end(), 0u);
-  aligned_vector<std::uint64_t> key(order.size());
-  aligned_vector<double> u_s(order.size()), theta_r(order.size());
-  for (std::size_t q = 0; q < order.size(); ++q) {
-    key[q] = cl.key[order[q]];
-    u_s[q] = cl.u_s[order[q]];
-    theta_r[q] = cl.theta_r[order[q]];
+  if (by_key) {
+    const std::vector<std::uint32_t> order = cl.contacts_in_key_order();
+    aligned_vector<std::uint64_t> key(order.size());
+    aligned_vector<double> u_s(order.size()), theta_r(order.size());
+    for (std::size_t q = 0; q < order.size(); ++q) {
+      key[q] = cl.key[order[q]];
+      u_s[q] = cl.u_s[order[q]];
+      theta_r[q] = cl.theta_r[order[q]];
+    }
+    w.vec(key); w.vec(u_s); w.vec(theta_r);
+  } else {
+    w.vec(cl.key); w.vec(cl.u_s); w.vec(cl.theta_r);
   }
-  w.vec(key); w.vec(u_s); w.vec(theta_r);
   w.pod<std::uint64_t>(sys.walls.size());
   for (const WallSpec& ws : sys.walls) {
     w.pod(ws.wall);

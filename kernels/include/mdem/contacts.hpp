@@ -128,7 +128,8 @@ struct ContactList {
   void update_pair_constants(const Particles& p, std::size_t begin, std::size_t end);
 
   /// The contacts in increasing key order: for sums that must not depend on the array order
-  /// (key_order, or a fresh sort if the pairs were set without rebuild_gather()).
+  /// (key_order, or a fresh sort if the pairs were set without rebuild_gather(); the arrays'
+  /// order if they were set without keys).
   [[nodiscard]] std::vector<std::uint32_t> contacts_in_key_order() const;
 
   /// result4 from fx, fy and torque (for callers that set those by hand).

@@ -132,8 +132,9 @@ class System {
   void rebuild();
   /// The array order of a rebuild with params.reorder, from `order` (the discs, by their current
   /// index, along the Z curve of the cells), the candidate pairs (current indices) and held_
-  /// (mark_held() on the current arrays): the discs walls and membranes act on last, the others in layout_parts parts of whole disc blocks, each
-  /// part's discs with a candidate partner in another part first (see layout_parts).
+  /// (mark_held() on the current arrays): the discs walls and membranes act on last, the others
+  /// in layout_parts parts of whole disc blocks, each part's discs with a candidate partner in
+  /// another part first (see layout_parts).
   [[nodiscard]] std::vector<std::uint32_t> thread_layout(std::vector<std::uint32_t> order,
                                                          const std::vector<PairIndex>& pairs);
   /// The layout's parts for discs [0, free_discs) not held (free_discs_, part_begin_).
