@@ -280,9 +280,16 @@ namespace {
 // before they sleep: once the governor has gone to one thread because the machine is busy, they
 // would spin on the cores it needs (measured on a Zen 5 host with one spinning process beside:
 // the adapted count 1.13-1.16x one thread, 1.00x with KMP_BLOCKTIME=0). So while the governor
-// keeps one thread the blocktime is zero, and one empty region puts the idle threads to sleep at
-// once; going back to more threads restores it (the next region wakes them). libgomp's threads
-// spin briefly (GOMP_SPINCOUNT) and need nothing.
+// keeps one thread the blocktime is zero, and one region puts the idle threads to sleep at once;
+// going back to more threads restores it (the next region wakes them). A waiting worker keeps the
+// blocktime of its own last region: the master's kmp_set_blocktime() reaches the workers only in
+// the regions it opens after, so each worker sets its own in that region. (With the master's
+// alone, measured here in a standalone test and in the governor's windows, the workers spun on
+// for the whole 200 ms after every switch to one thread: the governor's one-thread probe, 64
+// cycles, then ran beside a spinning worker, found one thread 2x slower than it is and kept two
+// threads on a busy machine.) With the master's blocktime zero, the regions opened while parked
+// (the measures' loops, on the default team) also put their workers to sleep at once. libgomp's
+// threads spin briefly (GOMP_SPINCOUNT) and need nothing.
 #if defined(KMP_VERSION_MAJOR)
 int saved_blocktime = -1;  // the blocktime before the first park (-1: never parked)
 #endif
@@ -292,6 +299,7 @@ void park_idle_threads([[maybe_unused]] int n) {
   kmp_set_blocktime(0);
 #pragma omp parallel num_threads(n)
   {
+    kmp_set_blocktime(0);
   }
 #endif
 }
