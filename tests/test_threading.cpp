@@ -30,8 +30,11 @@ std::int64_t run(ThreadGovernor& g, std::int64_t cycles, double t1, double t2) {
 TEST(ThreadGovernor, KeepsTheFasterCountAndFollowsAChange) {
   ThreadGovernor g(2);
   EXPECT_EQ(g.threads(), 2);
-  const std::int64_t window = ThreadGovernor::keep_cycles, probe = ThreadGovernor::probe_cycles;
-  const std::int64_t period = ThreadGovernor::probe_every * window + probe;  // cycles between probes
+  // a probe's cycles on the other count (its untimed start included), and the cycles between
+  // probes (the window after a probe starts untimed too)
+  const std::int64_t window = ThreadGovernor::keep_cycles, settle = ThreadGovernor::settle_cycles;
+  const std::int64_t probe = ThreadGovernor::probe_cycles + settle;
+  const std::int64_t period = ThreadGovernor::probe_every * window + probe + settle;
   // cycle times of 0x1p-13 s (122 us) and multiples: their sums and means are exact
   const double t = 0x1p-13;
   // an idle machine: 2 threads twice as fast; 1 thread only in the probe windows
@@ -54,7 +57,8 @@ TEST(ThreadGovernor, KeepsTheFasterCountAndFollowsAChange) {
 }
 
 TEST(ThreadGovernor, ProbesLessOftenWhileAllThreadsAreClearlyFaster) {
-  const std::int64_t window = ThreadGovernor::keep_cycles, probe = ThreadGovernor::probe_cycles;
+  const std::int64_t window = ThreadGovernor::keep_cycles;
+  const std::int64_t probe = ThreadGovernor::probe_cycles + ThreadGovernor::settle_cycles;  // untimed start included
   const double t = 0x1p-13;
   const std::int64_t n = 40 * ThreadGovernor::max_probe_every * window;
   {
@@ -76,6 +80,26 @@ TEST(ThreadGovernor, ProbesLessOftenWhileAllThreadsAreClearlyFaster) {
     EXPECT_EQ(g.threads(), 2);
     EXPECT_GE(on_one, n / (ThreadGovernor::probe_every * window + probe) * probe - probe);
   }
+}
+
+TEST(ThreadGovernor, TheCyclesRightAfterAChangeOfCountDoNotDecide) {
+  // A busy machine: 1 thread 3x as fast as 2, but the first cycles after each change of the count
+  // take 10x as long (the threads moving: a worker still spinning, the OS placing the busy thread
+  // on the other process's core). Timed from its first cycle, the start-up probe of 1 thread
+  // (probe_cycles, half of them slow) would average 5.5x and lose to 2 threads' 3x.
+  ThreadGovernor g(2);
+  const double t = 0x1p-13;
+  const std::int64_t slow = ThreadGovernor::settle_cycles;
+  int last = g.threads();
+  std::int64_t since_change = slow;  // the first window: no change before it
+  for (int c = 0; c < 4 * ThreadGovernor::keep_cycles; ++c) {
+    if (g.threads() != last) last = g.threads(), since_change = 0;
+    const double steady = g.threads() == 1 ? t : 3 * t;
+    g.measured(since_change++ < slow ? 10 * t : steady);
+  }
+  EXPECT_EQ(g.threads(), 1);
+  EXPECT_EQ(g.seconds_per_cycle(1), t) << "the untimed cycles are not in its measure";
+  EXPECT_GT(g.cycles_on(1), 3 * ThreadGovernor::keep_cycles);
 }
 
 TEST(ThreadGovernor, OneThreadAtMostIsOneThread) {

@@ -15,6 +15,10 @@ double ThreadGovernor::seconds_per_cycle(int threads) const {
 void ThreadGovernor::measured(double seconds) {
   ++cycles_on_[current_ == 1 ? 0 : 1];
   if (max_ == 1) return;
+  if (settle_ > 0) {
+    --settle_;
+    return;
+  }
   seconds_ += seconds;
   ++cycles_;
   const bool brief = probing_ || short_;
@@ -33,7 +37,10 @@ void ThreadGovernor::measured(double seconds) {
     probing_ = false;
     windows_ = 0;
     const double probed = now, kept = per_cycle_[other == 1 ? 0 : 1];
-    if (kept < probed) current_ = other;  // back to the count kept, unless the probe's was faster
+    if (kept < probed) {  // back to the count kept, unless the probe's was faster
+      current_ = other;
+      settle_ = settle_cycles;
+    }
     // one thread clearly slower than all: the next probe later
     const bool clear = current_ == max_ && per_cycle_[0] > clear_margin * per_cycle_[1];
     interval_ = clear ? std::min(2 * interval_, max_probe_every) : probe_every;
@@ -46,6 +53,7 @@ void ThreadGovernor::measured(double seconds) {
   if (++windows_ >= interval_) {
     probing_ = true;
     current_ = other;
+    settle_ = settle_cycles;
   }
 }
 

@@ -132,6 +132,12 @@ class ThreadGovernor {
   static constexpr std::int64_t max_probe_every = 64;
   static constexpr double clear_margin = 1.25;
   static constexpr std::int64_t min_cycles = 8;
+  /// After each change of the count, this many cycles run untimed: the change itself moves the
+  /// threads (the idle ones go to sleep or wake, the OS places the busy ones anew), and on a busy
+  /// machine a one-thread probe timed from its first cycle ran for a few milliseconds on the
+  /// core of the other process (measured on the Zen 5 host with one spinning process: 13 % of a
+  /// 64-cycle probe without a core, the probe 1.2-1.5x its steady time, and two threads kept).
+  static constexpr std::int64_t settle_cycles = 32;
 
   explicit ThreadGovernor(int max_threads = 1);
   [[nodiscard]] int max_threads() const { return max_; }
@@ -148,6 +154,7 @@ class ThreadGovernor {
   int max_ = 1, current_ = 1;
   bool probing_ = false;      // this window runs the other count
   bool short_ = true;         // this window is as short as a probe (the first one)
+  std::int64_t settle_ = 0;   // cycles still untimed after the last change of the count
   std::int64_t cycles_ = 0;   // cycles timed in the current window
   double seconds_ = 0.0;      // their time
   std::int64_t windows_ = 0;  // windows of the count in use since the last probe
