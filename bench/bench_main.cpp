@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -46,6 +47,14 @@ std::string cpu_description() {
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  // MDEM_BENCH_TARGET=AVX2: every kernel on that SIMD target (mdem::use_simd_target)
+  if (const char* want = std::getenv("MDEM_BENCH_TARGET")) {
+    std::string choices;
+    if (!mdem::use_simd_target(want, choices)) {
+      std::fprintf(stderr, "MDEM_BENCH_TARGET=%s: not a SIMD target of this build and CPU (%s)\n", want, choices.c_str());
+      return 2;
+    }
+  }
   std::string error;
   if (const mdem::bench::Prepared* p = mdem::bench::prepared(error)) {
     benchmark::AddCustomContext("mdem_packing", mdem::bench::packing_path());

@@ -416,6 +416,19 @@ TEST(ContactsKernels, PairConstantsFollowRadiusGrowth) {
   EXPECT_FALSE(same_forces(ref, fast));
 }
 
+TEST(ContactsKernels, AChosenSimdTargetIsTheOneTheKernelsRunOn) {
+  // use_simd_target (bench/bench_main.cpp's MDEM_BENCH_TARGET): a target by name, then the best back
+  const std::string best = simd_target();
+  std::string choices;
+  EXPECT_FALSE(use_simd_target("NO_SUCH_TARGET", choices));
+  EXPECT_NE(choices.find(best), std::string::npos) << choices;
+  const std::string last = choices.substr(choices.rfind(", ") == std::string::npos ? 0 : choices.rfind(", ") + 2);
+  ASSERT_TRUE(use_simd_target(last, choices));
+  EXPECT_EQ(std::string(simd_target()), last);
+  ASSERT_TRUE(use_simd_target("", choices));
+  EXPECT_EQ(std::string(simd_target()), best);
+}
+
 TEST(ContactsKernels, EverySimdTargetGivesTheSameBits) {
   // The law runs on the widest SIMD target the CPU supports (runtime dispatch): a run must not
   // depend on which. Every target with fused multiply-adds (AVX2, AVX-512) runs 300 cycles of the

@@ -329,6 +329,22 @@ HWY_EXPORT(ReferencePass);
 HWY_EXPORT(ConstantsPass);
 HWY_EXPORT(GatherSlices);
 
+bool use_simd_target(const std::string& name, std::string& choices) {
+  if (name.empty()) {
+    hwy::SetSupportedTargetsForTest(0);
+    return true;
+  }
+  choices.clear();
+  for (const std::int64_t t : hwy::SupportedAndGeneratedTargets()) {
+    choices += std::string(choices.empty() ? "" : ", ") + hwy::TargetName(t);
+    if (name == hwy::TargetName(t)) {
+      hwy::SetSupportedTargetsForTest(t);
+      return true;
+    }
+  }
+  return false;
+}
+
 const char* simd_target() {
   // the dispatch's choice: the best (lowest) bit of the targets both compiled and supported
   const std::int64_t targets = hwy::SupportedTargets() & HWY_TARGETS;

@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "mdem/aligned.hpp"
@@ -146,6 +147,12 @@ struct ContactList {
 /// The SIMD target the contact passes (and the gather, the leapfrog) run on, as Highway names it
 /// ("AVX3_DL", "AVX3", "AVX2", ...): the best one this CPU supports among those compiled.
 const char* simd_target();
+
+/// Runs every dispatched kernel on the SIMD target named `name` (Highway's name: "AVX3_DL",
+/// "AVX2", "SSE4", ...) instead of the best this CPU supports, e.g. to time the AVX2 path on an
+/// AVX-512 host; an empty name restores the best. False, and `choices` the targets there are, if
+/// this build and CPU have no such target.
+bool use_simd_target(const std::string& name, std::string& choices);
 
 /// Contact-wise pass over contacts [begin, end): computes every contact with the law of `p`
 /// (variant v), updates its history and stores its results. Both kernels run the one law of
