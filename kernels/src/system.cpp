@@ -34,11 +34,14 @@ constexpr std::size_t disc_block = slices_per_block * ContactList::gather_lanes;
 // the two vCPUs of the Zen 5 host took 290-640 ns when they were), each line another core wrote
 // costs a round trip. So the discs walls and membranes act on (thread 0 moves them) lie together
 // at the end of the arrays, and in each part the discs with a partner in another part lie
-// together at its start, as do the contacts that the part computes for such pairs. The layout has a fixed number
-// of parts, whatever the thread count, so that the arrays' order (and so every file) is the same
-// on any count; nt threads take layout_parts / nt parts each when nt divides it (else an even
-// share of the contacts: the same bits, only more shared lines). System::layout_parts parts.
-// pairs in increasing key[q] < buckets, pairs of equal keys in the order they had.
+// together at its start, as do the contacts that the part computes for such pairs. The layout
+// has a fixed number of parts, whatever the thread count, so that the arrays' order (and so every
+// file) is the same on any count; nt threads take layout_parts / nt parts each when nt divides it
+// (else an even share of the contacts: the same bits, only more shared lines).
+// System::layout_parts parts.
+
+// Sorts `pairs` by key[q] (each < buckets), keeping the order of pairs of equal keys (a counting
+// sort: the rebuild's two orders of the pairs, by disc i and by layout group).
 void stable_counting_sort(std::vector<PairIndex>& pairs, const std::vector<std::uint32_t>& key, std::size_t buckets) {
   std::vector<std::size_t> at(buckets + 1, 0);
   for (const std::uint32_t k : key) ++at[k + 1];

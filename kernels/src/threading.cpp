@@ -37,10 +37,7 @@ void ThreadGovernor::measured(double seconds) {
     probing_ = false;
     windows_ = 0;
     const double probed = now, kept = per_cycle_[other == 1 ? 0 : 1];
-    if (kept < probed) {  // back to the count kept, unless the probe's was faster
-      current_ = other;
-      settle_ = settle_cycles;
-    }
+    if (kept < probed) change_count();  // back to the count kept, unless the probe's was faster
     // one thread clearly slower than all: the next probe later
     const bool clear = current_ == max_ && per_cycle_[0] > clear_margin * per_cycle_[1];
     interval_ = clear ? std::min(2 * interval_, max_probe_every) : probe_every;
@@ -52,9 +49,13 @@ void ThreadGovernor::measured(double seconds) {
   }
   if (++windows_ >= interval_) {
     probing_ = true;
-    current_ = other;
-    settle_ = settle_cycles;
+    change_count();
   }
+}
+
+void ThreadGovernor::change_count() {
+  current_ = current_ == 1 ? max_ : 1;
+  settle_ = settle_cycles;
 }
 
 }  // namespace mdem

@@ -155,6 +155,8 @@ class ThreadGovernor {
   bool probing_ = false;      // this window runs the other count
   bool short_ = true;         // this window is as short as a probe (the first one)
   std::int64_t settle_ = 0;   // cycles still untimed after the last change of the count
+  /// To the other count (1 against max_), its first settle_cycles cycles untimed.
+  void change_count();
   std::int64_t cycles_ = 0;   // cycles timed in the current window
   double seconds_ = 0.0;      // their time
   std::int64_t windows_ = 0;  // windows of the count in use since the last probe
