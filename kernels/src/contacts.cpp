@@ -33,38 +33,62 @@ HWY_INLINE Vec<D> load_side(D d, const aligned_vector<double>& field, const std:
 
 /// The discs side[c, c + lanes) refers to, for loading their values: when they lie within one
 /// vector's width of the first of them (the contacts are sorted by disc i in each group of the
-/// thread layout, so a block's discs i mostly do), `base` and each lane's offset from it, so that
-/// a field's values are one load and a permutation; else a gather (the same values either way).
+/// thread layout, so a block's discs i mostly do: 72 % of the biaxial specimen's blocks of eight),
+/// `base` and each lane's offset from it, so that a field's values are one load and a
+/// permutation; on AVX-512, when they lie within two vectors' width (another 24 %), two loads and
+/// a two-table permutation; else a gather (the same values every way).
 template <class D>
 struct Side {
   const std::uint32_t* side;
   std::size_t c;
-  bool window;
+  std::uint8_t window;  // 0: gathered; 1: within one vector's width of base; 2: within two
   std::size_t base;
-  decltype(hn::IndicesFromVec(D(), hn::Zero(hn::Rebind<std::int64_t, D>()))) offset;
+  decltype(hn::IndicesFromVec(D(), hn::Zero(hn::Rebind<std::int64_t, D>()))) offset;  // window 1
+  Vec<hn::Rebind<std::int64_t, D>> wide_offset;  // window 2: each lane's offset, 0 to 2 lanes - 1
 };
 template <class D>
 HWY_INLINE Side<D> side_of(D d, const std::uint32_t* side, std::size_t c, std::size_t n) {
-  Side<D> r{side, c, false, 0, {}};
+  Side<D> r{side, c, 0, 0, {}, {}};
   if constexpr (hn::MaxLanes(D()) > 1) {
     const hn::Rebind<std::uint32_t, D> du32;
     const hn::Rebind<std::int64_t, D> di64;
     const auto v = hn::LoadU(du32, side + c);
     const std::uint32_t lo = hn::GetLane(hn::MinOfLanes(du32, v)), hi = hn::GetLane(hn::MaxOfLanes(du32, v));
     const std::size_t lanes = hn::Lanes(d);
+    const auto off = [&] {
+      return hn::BitCast(di64, hn::PromoteTo(hn::Rebind<std::uint64_t, D>(), hn::Sub(v, hn::Set(du32, lo))));
+    };
     if (hi - lo < lanes && std::size_t{lo} + lanes <= n) {
-      r.window = true;
+      r.window = 1;
       r.base = lo;
-      const auto off = hn::BitCast(di64, hn::PromoteTo(hn::Rebind<std::uint64_t, D>(), hn::Sub(v, hn::Set(du32, lo))));
-      r.offset = hn::IndicesFromVec(d, off);
+      r.offset = hn::IndicesFromVec(d, off());
     }
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+    else if constexpr (hn::MaxLanes(D()) == 8) {
+      if (hi - lo < 2 * lanes && std::size_t{lo} + 2 * lanes <= n) {
+        r.window = 2;
+        r.base = lo;
+        r.wide_offset = off();
+      }
+    }
+#endif
   }
   return r;
 }
 template <class D>
 HWY_INLINE Vec<D> load_at(D d, const aligned_vector<double>& field, const Side<D>& s) {
   if constexpr (hn::MaxLanes(D()) > 1) {
-    if (s.window) return hn::TableLookupLanes(hn::LoadU(d, field.data() + s.base), s.offset);
+    if (s.window == 1) return hn::TableLookupLanes(hn::LoadU(d, field.data() + s.base), s.offset);
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+    if constexpr (hn::MaxLanes(D()) == 8) {
+      if (s.window == 2) {
+        Vec<D> r;
+        r.raw = _mm512_permutex2var_pd(hn::LoadU(d, field.data() + s.base).raw, s.wide_offset.raw,
+                                       hn::LoadU(d, field.data() + s.base + hn::Lanes(d)).raw);
+        return r;
+      }
+    }
+#endif
   }
   return load_side(d, field, s.side, s.c);
 }
@@ -112,7 +136,7 @@ HWY_INLINE void contact_block(D d, const LawConstants<D>& k, RollingLever lever,
   const PairConstants<D> pc = Kept ? load_constants(d, cl, c) : compute_constants(d, s, cl, c);
   const std::uint32_t *side_i = cl.i.data(), *side_j = cl.j.data();
   // the discs j, spread along the curve, lie within a vector's width in 1 % of the blocks: gathered
-  const Side<D> si = side_of(d, side_i, c, s.size()), sj{side_j, c, false, 0, {}};
+  const Side<D> si = side_of(d, side_i, c, s.size()), sj{side_j, c, 0, 0, {}, {}};
   const Vec<D> xi = load_at(d, s.x, si), yi = load_at(d, s.y, si);
   const Vec<D> xj = load_at(d, s.x, sj), yj = load_at(d, s.y, sj);
   if constexpr (S == Store::forces) {
