@@ -35,8 +35,8 @@ HWY_INLINE Vec<D> load_side(D d, const aligned_vector<double>& field, const std:
 /// vector's width of the first of them (the contacts are sorted by disc i in each group of the
 /// thread layout, so a block's discs i mostly do: 72 % of the biaxial specimen's blocks of eight),
 /// `base` and each lane's offset from it, so that a field's values are one load and a
-/// permutation; on AVX-512, when they lie within two vectors' width (another 24 %), two loads and
-/// a two-table permutation; else a gather (the same values every way).
+/// permutation; when they lie within two vectors' width (another 24 % on AVX-512), two loads and
+/// a two-source permutation; else a gather (the same values every way).
 template <class D>
 struct Side {
   const std::uint32_t* side;
@@ -44,11 +44,13 @@ struct Side {
   std::uint8_t window;  // 0: gathered; 1: within one vector's width of base; 2: within two
   std::size_t base;
   decltype(hn::IndicesFromVec(D(), hn::Zero(hn::Rebind<std::int64_t, D>()))) offset;  // window 1
-  Vec<hn::Rebind<std::int64_t, D>> wide_offset;  // window 2: each lane's offset, 0 to 2 lanes - 1
+  // window 2: AVX-512 each lane's offset (0 to 2 lanes - 1); AVX2 the 32-bit halves of each lane's
+  // place in its vector (for a permutation of eight floats) and all ones where it is the second
+  Vec<hn::Rebind<std::int64_t, D>> wide_offset, wide_second;
 };
 template <class D>
 HWY_INLINE Side<D> side_of(D d, const std::uint32_t* side, std::size_t c, std::size_t n) {
-  Side<D> r{side, c, 0, 0, {}, {}};
+  Side<D> r{side, c, 0, 0, {}, {}, {}};
   if constexpr (hn::MaxLanes(D()) > 1) {
     const hn::Rebind<std::uint32_t, D> du32;
     const hn::Rebind<std::int64_t, D> di64;
@@ -71,6 +73,17 @@ HWY_INLINE Side<D> side_of(D d, const std::uint32_t* side, std::size_t c, std::s
         r.wide_offset = off();
       }
     }
+#elif HWY_TARGET == HWY_AVX2
+    else if constexpr (hn::MaxLanes(D()) == 4) {
+      if (hi - lo < 2 * lanes && std::size_t{lo} + 2 * lanes <= n) {
+        r.window = 2;
+        r.base = lo;
+        const auto o = off();
+        const auto twice = hn::ShiftLeft<1>(hn::And(o, hn::Set(di64, 3)));  // 2 (offset mod 4)
+        r.wide_offset = hn::Add(hn::Add(twice, hn::ShiftLeft<32>(twice)), hn::Set(di64, std::int64_t{1} << 32));
+        r.wide_second = hn::VecFromMask(di64, hn::Gt(o, hn::Set(di64, 3)));
+      }
+    }
 #endif
   }
   return r;
@@ -85,6 +98,18 @@ HWY_INLINE Vec<D> load_at(D d, const aligned_vector<double>& field, const Side<D
         Vec<D> r;
         r.raw = _mm512_permutex2var_pd(hn::LoadU(d, field.data() + s.base).raw, s.wide_offset.raw,
                                        hn::LoadU(d, field.data() + s.base + hn::Lanes(d)).raw);
+        return r;
+      }
+    }
+#elif HWY_TARGET == HWY_AVX2
+    if constexpr (hn::MaxLanes(D()) == 4) {
+      if (s.window == 2) {
+        const __m256 first = _mm256_castpd_ps(hn::LoadU(d, field.data() + s.base).raw);
+        const __m256 second = _mm256_castpd_ps(hn::LoadU(d, field.data() + s.base + hn::Lanes(d)).raw);
+        Vec<D> r;
+        r.raw = _mm256_blendv_pd(_mm256_castps_pd(_mm256_permutevar8x32_ps(first, s.wide_offset.raw)),
+                                 _mm256_castps_pd(_mm256_permutevar8x32_ps(second, s.wide_offset.raw)),
+                                 _mm256_castsi256_pd(s.wide_second.raw));
         return r;
       }
     }
@@ -136,7 +161,7 @@ HWY_INLINE void contact_block(D d, const LawConstants<D>& k, RollingLever lever,
   const PairConstants<D> pc = Kept ? load_constants(d, cl, c) : compute_constants(d, s, cl, c);
   const std::uint32_t *side_i = cl.i.data(), *side_j = cl.j.data();
   // the discs j, spread along the curve, lie within a vector's width in 1 % of the blocks: gathered
-  const Side<D> si = side_of(d, side_i, c, s.size()), sj{side_j, c, 0, 0, {}, {}};
+  const Side<D> si = side_of(d, side_i, c, s.size()), sj{side_j, c, 0, 0, {}, {}, {}};
   const Vec<D> xi = load_at(d, s.x, si), yi = load_at(d, s.y, si);
   const Vec<D> xj = load_at(d, s.x, sj), yj = load_at(d, s.y, sj);
   if constexpr (S == Store::forces) {
