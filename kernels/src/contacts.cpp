@@ -36,7 +36,7 @@ HWY_INLINE Vec<D> load_side(D d, const aligned_vector<double>& field, const std:
 /// thread layout, so a block's discs i mostly do: 72 % of the biaxial specimen's blocks of eight),
 /// `base` and each lane's offset from it, so that a field's values are one load and a
 /// permutation; when they lie within two vectors' width (another 24 % on AVX-512), two loads and
-/// a two-source permutation; else a gather (the same values every way).
+/// a two-source permutation (wide_window()); else a gather (the same values every way).
 template <class D>
 struct Side {
   const std::uint32_t* side;
@@ -44,10 +44,51 @@ struct Side {
   std::uint8_t window;  // 0: gathered; 1: within one vector's width of base; 2: within two
   std::size_t base;
   decltype(hn::IndicesFromVec(D(), hn::Zero(hn::Rebind<std::int64_t, D>()))) offset;  // window 1
-  // window 2: AVX-512 each lane's offset (0 to 2 lanes - 1); AVX2 the 32-bit halves of each lane's
-  // place in its vector (for a permutation of eight floats) and all ones where it is the second
-  Vec<hn::Rebind<std::int64_t, D>> wide_offset, wide_second;
+  Vec<hn::Rebind<std::int64_t, D>> wide_offset, wide_second;  // window 2: wide_indices()
 };
+
+// The two-vector window, where the target has a two-source permutation: AVX-512's of sixteen
+// doubles, AVX2's of eight floats twice and a blend.
+template <class D>
+constexpr bool wide_window() {
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  return hn::MaxLanes(D()) == 8;
+#elif HWY_TARGET == HWY_AVX2
+  return hn::MaxLanes(D()) == 4;
+#else
+  return false;
+#endif
+}
+/// Side::wide_offset and wide_second from each lane's offset from base (0 to 2 lanes - 1):
+/// AVX-512 the offsets themselves; AVX2 the 32-bit halves of each lane's place in its vector (a
+/// permutation of eight floats) and all ones where that vector is the second.
+template <class D>
+HWY_INLINE void wide_indices(Side<D>& s, Vec<hn::Rebind<std::int64_t, D>> offset) {
+#if HWY_TARGET == HWY_AVX2
+  const hn::Rebind<std::int64_t, D> di64;
+  const auto twice = hn::ShiftLeft<1>(hn::And(offset, hn::Set(di64, 3)));  // 2 (offset mod 4)
+  s.wide_offset = hn::Add(hn::Add(twice, hn::ShiftLeft<32>(twice)), hn::Set(di64, std::int64_t{1} << 32));
+  s.wide_second = hn::VecFromMask(di64, hn::Gt(offset, hn::Set(di64, 3)));
+#else
+  s.wide_offset = offset;
+#endif
+}
+/// The lanes' values from the window's two vectors.
+template <class D>
+HWY_INLINE Vec<D> wide_lookup([[maybe_unused]] D d, Vec<D> first, Vec<D> second, const Side<D>& s) {
+  Vec<D> r = first;
+#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
+  if constexpr (wide_window<D>()) r.raw = _mm512_permutex2var_pd(first.raw, s.wide_offset.raw, second.raw);
+#elif HWY_TARGET == HWY_AVX2
+  if constexpr (wide_window<D>()) {
+    const __m256 a = _mm256_permutevar8x32_ps(_mm256_castpd_ps(first.raw), s.wide_offset.raw);
+    const __m256 b = _mm256_permutevar8x32_ps(_mm256_castpd_ps(second.raw), s.wide_offset.raw);
+    r.raw = _mm256_blendv_pd(_mm256_castps_pd(a), _mm256_castps_pd(b), _mm256_castsi256_pd(s.wide_second.raw));
+  }
+#endif
+  return r;
+}
+
 template <class D>
 HWY_INLINE Side<D> side_of(D d, const std::uint32_t* side, std::size_t c, std::size_t n) {
   Side<D> r{side, c, 0, 0, {}, {}, {}};
@@ -64,27 +105,13 @@ HWY_INLINE Side<D> side_of(D d, const std::uint32_t* side, std::size_t c, std::s
       r.window = 1;
       r.base = lo;
       r.offset = hn::IndicesFromVec(d, off());
-    }
-#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
-    else if constexpr (hn::MaxLanes(D()) == 8) {
+    } else if constexpr (wide_window<D>()) {
       if (hi - lo < 2 * lanes && std::size_t{lo} + 2 * lanes <= n) {
         r.window = 2;
         r.base = lo;
-        r.wide_offset = off();
+        wide_indices(r, off());
       }
     }
-#elif HWY_TARGET == HWY_AVX2
-    else if constexpr (hn::MaxLanes(D()) == 4) {
-      if (hi - lo < 2 * lanes && std::size_t{lo} + 2 * lanes <= n) {
-        r.window = 2;
-        r.base = lo;
-        const auto o = off();
-        const auto twice = hn::ShiftLeft<1>(hn::And(o, hn::Set(di64, 3)));  // 2 (offset mod 4)
-        r.wide_offset = hn::Add(hn::Add(twice, hn::ShiftLeft<32>(twice)), hn::Set(di64, std::int64_t{1} << 32));
-        r.wide_second = hn::VecFromMask(di64, hn::Gt(o, hn::Set(di64, 3)));
-      }
-    }
-#endif
   }
   return r;
 }
@@ -92,28 +119,10 @@ template <class D>
 HWY_INLINE Vec<D> load_at(D d, const aligned_vector<double>& field, const Side<D>& s) {
   if constexpr (hn::MaxLanes(D()) > 1) {
     if (s.window == 1) return hn::TableLookupLanes(hn::LoadU(d, field.data() + s.base), s.offset);
-#if HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
-    if constexpr (hn::MaxLanes(D()) == 8) {
-      if (s.window == 2) {
-        Vec<D> r;
-        r.raw = _mm512_permutex2var_pd(hn::LoadU(d, field.data() + s.base).raw, s.wide_offset.raw,
-                                       hn::LoadU(d, field.data() + s.base + hn::Lanes(d)).raw);
-        return r;
-      }
+    if constexpr (wide_window<D>()) {
+      if (s.window == 2)
+        return wide_lookup(d, hn::LoadU(d, field.data() + s.base), hn::LoadU(d, field.data() + s.base + hn::Lanes(d)), s);
     }
-#elif HWY_TARGET == HWY_AVX2
-    if constexpr (hn::MaxLanes(D()) == 4) {
-      if (s.window == 2) {
-        const __m256 first = _mm256_castpd_ps(hn::LoadU(d, field.data() + s.base).raw);
-        const __m256 second = _mm256_castpd_ps(hn::LoadU(d, field.data() + s.base + hn::Lanes(d)).raw);
-        Vec<D> r;
-        r.raw = _mm256_blendv_pd(_mm256_castps_pd(_mm256_permutevar8x32_ps(first, s.wide_offset.raw)),
-                                 _mm256_castps_pd(_mm256_permutevar8x32_ps(second, s.wide_offset.raw)),
-                                 _mm256_castsi256_pd(s.wide_second.raw));
-        return r;
-      }
-    }
-#endif
   }
   return load_side(d, field, s.side, s.c);
 }

@@ -36,9 +36,9 @@ constexpr std::size_t disc_block = slices_per_block * ContactList::gather_lanes;
 // at the end of the arrays, and in each part the discs with a partner in another part lie
 // together at its start, as do the contacts that the part computes for such pairs. The layout
 // has a fixed number of parts, whatever the thread count, so that the arrays' order (and so every
-// file) is the same on any count; nt threads take layout_parts / nt parts each when nt divides it
-// (else an even share of the contacts: the same bits, only more shared lines).
-// System::layout_parts parts.
+// file) is the same on any count (System::layout_parts parts); nt threads take layout_parts / nt
+// parts each when nt divides it (else an even share of the contacts: the same bits, only more
+// shared lines).
 
 // Sorts `pairs` by key[q] (each < buckets), keeping the order of pairs of equal keys (a counting
 // sort: the rebuild's two orders of the pairs, by disc i and by layout group).
