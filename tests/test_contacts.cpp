@@ -666,18 +666,27 @@ TEST(ContactsList, SlicedGatherGivesTheBitsOfTheCsrLoop) {
     widest = std::max<std::size_t>(widest, cl.gather_start[k + 1] - cl.gather_start[k]);
     entries += cl.gather_start[k + 1] - cl.gather_start[k];
   }
-  // the layout: every CSR entry once, in its disc's lane, in order, the rest padding
+  // the layout: every CSR entry once, in its disc's lane, in order, as its record's place and its
+  // side bit; the rest padding (the zero record after the last contact's, side j)
   std::size_t listed = 0;
+  ASSERT_EQ(cl.result4.size(), 4 * cl.size() + 4);
+  for (std::size_t q = 4 * cl.size(); q < cl.result4.size(); ++q) EXPECT_TRUE(same_bits(cl.result4[q], 0.0));
+  ASSERT_EQ(cl.slice_side.size(), cl.slice_entry.size() / ContactList::gather_lanes);
   for (std::size_t sl = 0; sl < cl.slices(); ++sl)
     for (std::uint32_t u = 0; u < cl.slice_width(sl); ++u)
       for (std::uint32_t l = 0; l < ContactList::gather_lanes; ++l) {
         const std::size_t k = ContactList::gather_lanes * sl + l;
-        const std::uint32_t e = cl.slice_entry[cl.slice_start[sl] + ContactList::gather_lanes * u + l];
+        const std::size_t slot = cl.slice_start[sl] + ContactList::gather_lanes * u;
+        const std::uint32_t at = cl.slice_entry[slot + l];
+        const std::uint32_t side = (cl.slice_side[slot / ContactList::gather_lanes] >> l) & 1u;
         if (k < p.size() && u < cl.gather_start[k + 1] - cl.gather_start[k]) {
-          EXPECT_EQ(e, cl.gather_entry[cl.gather_start[k] + u]);
+          const std::uint32_t e = cl.gather_entry[cl.gather_start[k] + u];
+          EXPECT_EQ(at, 4 * (e >> 1));
+          EXPECT_EQ(side, e & 1u);
           ++listed;
         } else {
-          EXPECT_EQ(e, ContactList::no_entry);
+          EXPECT_EQ(at, 4 * cl.size());
+          EXPECT_EQ(side, 1u);
         }
       }
   EXPECT_EQ(listed, entries);

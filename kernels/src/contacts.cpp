@@ -228,23 +228,21 @@ void contact_pass(D d, const ContactParams& p, const Particles& s, ContactList& 
   }
 }
 
-/// The (fx, fy, torque on the entry's disc) of the lanes' entries (index (contact << 1) | side,
-/// 0 for a padded slot; side: the lanes whose disc is the contact's j), from cl.result4: on
-/// AVX-512 and AVX2 the lanes' 32-byte records loaded and transposed, else gathered. The values
-/// of fx[c], fy[c], torque[entry].
+/// The (fx, fy, torque on the slot's disc) of a slot's lanes from cl.result4: at[l] the place of
+/// lane l's record (4 c; the zero record after the last contact's for a padded lane), side the
+/// lanes whose disc is the contact's j. On AVX-512 and AVX2 the lanes' 32-byte records loaded and
+/// transposed, else gathered: the values of fx[c], fy[c], torque[2 c + side].
 template <class D>
 struct EntryForces {
   Vec<D> fx, fy, tq;
 };
-template <class D, class VI>
-HWY_INLINE EntryForces<D> load_entries(D d, const double* r4, VI entry, [[maybe_unused]] Mask<D> side) {
+template <class D>
+HWY_INLINE EntryForces<D> load_entries(D d, const double* r4, const std::uint32_t* at, Mask<D> side) {
   [[maybe_unused]] constexpr std::size_t N = hn::MaxLanes(D());
 #if HWY_TARGET == HWY_AVX2 || HWY_TARGET == HWY_AVX3 || HWY_TARGET == HWY_AVX3_DL
   if constexpr (N == 4 || N == 8) {
-    HWY_ALIGN std::int64_t e[N];
-    hn::Store(entry, hn::Rebind<std::int64_t, D>(), e);
     __m256d a[N];  // the lanes' records: fx, fy, torque_i, torque_j
-    for (std::size_t l = 0; l < N; ++l) a[l] = _mm256_load_pd(r4 + 4 * (e[l] >> 1));
+    for (std::size_t l = 0; l < N; ++l) a[l] = _mm256_load_pd(r4 + at[l]);
     EntryForces<D> r;
     Vec<D> ti, tj;
     if constexpr (N == 8) {
@@ -273,45 +271,41 @@ HWY_INLINE EntryForces<D> load_entries(D d, const double* r4, VI entry, [[maybe_
     return r;
   }
 #endif
-  const hn::Rebind<std::int64_t, D> di;
-  const auto c4 = hn::ShiftLeft<1>(hn::And(entry, hn::Set(di, ~std::int64_t{1})));  // 4 c
-  const auto tq_at = hn::Add(hn::Add(c4, hn::Set(di, 2)), hn::And(entry, hn::Set(di, 1)));
-  return {hn::GatherIndex(d, r4, c4), hn::GatherIndex(d, r4 + 1, c4), hn::GatherIndex(d, r4, tq_at)};
+  const auto q = hn::BitCast(hn::Rebind<std::int64_t, D>(),
+                             hn::PromoteTo(hn::Rebind<std::uint64_t, D>(), hn::LoadU(hn::Rebind<std::uint32_t, D>(), at)));
+  return {hn::GatherIndex(d, r4, q), hn::GatherIndex(d, r4 + 1, q),
+          hn::IfThenElse(side, hn::GatherIndex(d, r4 + 3, q), hn::GatherIndex(d, r4 + 2, q))};
 }
 
 /// The gather of slices [s0, s1): per disc the sum of +-(fx, fy) and the torque of its entries,
-/// slot by slot (a lane per disc; a padded slot leaves its lane as it is), so each disc adds its
-/// contacts in the order of its CSR entries: the bits of the scalar loop
+/// slot by slot (a lane per disc; a padded slot adds the zero record's +0, which changes no sum:
+/// one that starts at +0 is never -0), so each disc adds its contacts in the order of its CSR
+/// entries: the bits of the scalar loop
 ///   fx = 0; for each entry: fx += (is_j ? 1 : -1) * cl.fx[c]; tq += cl.torque[entry].
+/// The force on disc i is the contact's with its sign bit flipped, what the product by -1 gives.
 template <class D>
 void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std::size_t s1,
                    const std::uint8_t* hold) {
   constexpr std::size_t L = ContactList::gather_lanes;
   const std::size_t lanes = hn::Lanes(d), np = p.size();
-  const hn::Rebind<std::uint32_t, D> du32;
-  const hn::Rebind<std::uint64_t, D> du64;
-  const hn::Rebind<std::int64_t, D> di64;
-  const auto none = hn::Set(du64, ContactList::no_entry), one = hn::Set(du64, 1);
-  const Vec<D> plus = hn::Set(d, 1.0), minus = hn::Set(d, -1.0), zero = hn::Zero(d);
+  const Vec<D> zero = hn::Zero(d), flip_sign = hn::Set(d, -0.0);
   const double* r4 = cl.result4.data();
   for (std::size_t s = s0; s < s1; ++s) {
     const std::uint32_t* slots = cl.slice_entry.data() + cl.slice_start[s];
+    const std::uint8_t* sides = cl.slice_side.data() + cl.slice_start[s] / L;
     const std::uint32_t width = cl.slice_width(s);
     for (std::size_t g = 0; g < L; g += lanes) {
       const std::size_t k0 = L * s + g;
       if (k0 >= np) break;
       Vec<D> fx = zero, fy = zero, tq = zero;
       for (std::uint32_t u = 0; u < width; ++u) {
-        const auto e = hn::PromoteTo(du64, hn::LoadU(du32, slots + L * u + g));
-        const auto valid_u = hn::Ne(e, none);
-        const auto entry = hn::BitCast(di64, hn::IfThenElseZero(valid_u, e));  // 0: a valid index
-        const Mask<D> valid = hn::RebindMask(d, valid_u);
-        const Mask<D> is_j = hn::RebindMask(d, hn::Eq(hn::And(e, one), one));
-        const Vec<D> sign = hn::IfThenElse(is_j, plus, minus);
-        const EntryForces<D> f = load_entries(d, r4, entry, is_j);
-        fx = hn::IfThenElse(valid, hn::Add(fx, hn::Mul(sign, f.fx)), fx);
-        fy = hn::IfThenElse(valid, hn::Add(fy, hn::Mul(sign, f.fy)), fy);
-        tq = hn::IfThenElse(valid, hn::Add(tq, f.tq), tq);
+        const auto bits = static_cast<std::uint8_t>(sides[u] >> g);
+        const Mask<D> is_j = hn::LoadMaskBits(d, &bits);
+        const Vec<D> flip = hn::IfThenZeroElse(is_j, flip_sign);
+        const EntryForces<D> f = load_entries(d, r4, slots + L * u + g, is_j);
+        fx = hn::Add(fx, hn::Xor(f.fx, flip));
+        fy = hn::Add(fy, hn::Xor(f.fy, flip));
+        tq = hn::Add(tq, f.tq);
       }
       if (k0 + lanes <= np && !hold) {
         hn::StoreU(fx, d, p.fx.data() + k0);
@@ -322,6 +316,7 @@ void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std
         if (hold) {  // not the discs held (another thread gathers them)
           const hn::Rebind<std::uint8_t, D> du8;
           const hn::Rebind<std::uint32_t, D> du32;
+          const hn::Rebind<std::uint64_t, D> du64;
           // a slice's last vector may run past the last disc: read its flags from a copy, not
           // past the end of the array
           std::uint8_t tail[ContactList::gather_lanes] = {};
@@ -498,7 +493,7 @@ void ContactList::gather_in_key_order(const Particles& p) {
   const std::size_t n = size();
   for (auto* v : {&fx, &fy, &fn, &ft, &moment}) v->assign(n, 0.0);
   torque.assign(2 * n, 0.0);
-  result4.assign(4 * n, 0.0);
+  result4.assign(4 * n + 4, 0.0);  // and the zero record the gather's padded slots read
   state.assign(n, 0);
   for (auto* v : {&pair_r_i, &pair_r_j, &pair_r_eff, &pair_root_m}) v->resize(n);
   update_pair_constants(p, 0, n);
@@ -528,12 +523,24 @@ void ContactList::gather_in_key_order(const Particles& p) {
       width = std::max(width, gather_start[k + 1] - gather_start[k]);
     slice_start[sl + 1] = slice_start[sl] + gather_lanes * width;
   }
+  if (n >= (std::size_t{1} << 30)) throw std::length_error("ContactList: more than 2^30 contacts");
+  const auto zero_record = static_cast<std::uint32_t>(4 * n);
   slice_entry.resize(slice_start[ns]);
+  slice_side.resize(slice_start[ns] / gather_lanes);
   std::uint32_t* out = slice_entry.data();  // slot by slot, written in order
+  std::uint8_t* side = slice_side.data();
   for (std::size_t sl = 0; sl < ns; ++sl)
-    for (std::uint32_t u = 0; u < slice_width(sl); ++u)
-      for (std::size_t k = gather_lanes * sl; k < gather_lanes * (sl + 1); ++k)
-        *out++ = k < np && u < gather_start[k + 1] - gather_start[k] ? gather_entry[gather_start[k] + u] : no_entry;
+    for (std::uint32_t u = 0; u < slice_width(sl); ++u) {
+      std::uint8_t bits = 0;
+      for (std::uint32_t l = 0; l < gather_lanes; ++l) {
+        const std::size_t k = gather_lanes * sl + l;
+        const bool listed = k < np && u < gather_start[k + 1] - gather_start[k];
+        const std::uint32_t entry = listed ? gather_entry[gather_start[k] + u] : 1u;  // padded: +0
+        *out++ = listed ? 4 * (entry >> 1) : zero_record;
+        bits = static_cast<std::uint8_t>(bits | ((entry & 1u) << l));
+      }
+      *side++ = bits;
+    }
 }
 
 void ContactList::update_pair_constants(const Particles& p, std::size_t begin, std::size_t end) {
@@ -541,7 +548,7 @@ void ContactList::update_pair_constants(const Particles& p, std::size_t begin, s
 }
 
 void ContactList::copy_results_for_gather() {
-  result4.resize(4 * size());
+  result4.assign(4 * size() + 4, 0.0);
   for (std::size_t c = 0; c < size(); ++c) {
     result4[4 * c] = fx[c];
     result4[4 * c + 1] = fy[c];

@@ -74,7 +74,7 @@ struct ContactList {
                                    // (a gather entry indexes it)
   aligned_vector<std::uint8_t> state;  // ContactState bits
   // the same forces and torques once more, four doubles a contact (fx, fy, torque_i, torque_j at
-  // 4c ..), what the sliced gather reads: one line for a contact's four values where the arrays
+  // 4c ..), and four zeros after the last, what the sliced gather reads: one line for a contact's four values where the arrays
   // above need three, loaded eight contacts at a time and transposed in place of three SIMD
   // gathers (slow on AMD Zen). Every force pass writes it; compute_forces() (Store::all) also
   // the arrays above, System::step() it alone. After setting the arrays above by hand, call
@@ -94,13 +94,16 @@ struct ContactList {
   std::vector<std::uint32_t> gather_start, gather_entry;
   // the same entries in slices of gather_lanes discs (sliced ELLPACK), the layout the gather runs
   // on: slice s (discs [gather_lanes s, gather_lanes (s + 1))) holds slice_width(s) slots, slot
-  // by slot, gather_lanes entries each (entry u of disc gather_lanes s + l at
-  // slice_entry[slice_start[s] + gather_lanes u + l]), a disc's entries in its CSR order, padded
-  // with no_entry. One branch per slice instead of one per disc.
+  // by slot, gather_lanes entries each, a disc's entries in its CSR order. Entry u of disc
+  // gather_lanes s + l is the place of its contact's record in result4 (4 c) at
+  // slice_entry[slice_start[s] + gather_lanes u + l], and its side (1 if the disc is j) bit l of
+  // slice_side[slice_start[s] / gather_lanes + u]; a padded slot has the zero record after the
+  // last contact's (4 size()) and side 1. One branch per slice instead of one per disc, and no
+  // arithmetic on the entries.
   static constexpr std::uint32_t gather_lanes = 8;
-  static constexpr std::uint32_t no_entry = 0xffffffffu;
   aligned_vector<std::uint32_t> slice_start;  // size slices + 1
   aligned_vector<std::uint32_t> slice_entry;
+  aligned_vector<std::uint8_t> slice_side;
   // the contacts in increasing key order (kept from one rebuild to the next: the history merge
   // walks it)
   std::vector<std::uint32_t> key_order;
