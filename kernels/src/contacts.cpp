@@ -32,7 +32,7 @@ HWY_INLINE Vec<D> load_side(D d, const aligned_vector<double>& field, const std:
 }
 
 /// The discs side[c, c + lanes) refers to, for loading their values: when they lie within one
-/// vector's width of the first of them (the contacts are sorted by disc i in each group of the
+/// vector's width from the first of them (the contacts are sorted by disc i in each group of the
 /// thread layout, so a block's discs i mostly do: 72 % of the biaxial specimen's blocks of eight),
 /// `base` and each lane's offset from it, so that a field's values are one load and a
 /// permutation; when they lie within two vectors' width (another 24 % on AVX-512), two loads and
@@ -95,18 +95,21 @@ HWY_INLINE Side<D> side_of(D d, const std::uint32_t* side, std::size_t c, std::s
   if constexpr (hn::MaxLanes(D()) > 1) {
     const hn::Rebind<std::uint32_t, D> du32;
     const hn::Rebind<std::int64_t, D> di64;
-    const auto v = hn::LoadU(du32, side + c);
-    const std::uint32_t lo = hn::GetLane(hn::MinOfLanes(du32, v)), hi = hn::GetLane(hn::MaxOfLanes(du32, v));
+    // the window's base is the first lane's disc (the least when the block is sorted): every
+    // lane's offset from it, unsigned, below the window's width puts them all in the window
+    const std::uint32_t lo = side[c];
+    const auto off32 = hn::Sub(hn::LoadU(du32, side + c), hn::Set(du32, lo));
     const std::size_t lanes = hn::Lanes(d);
-    const auto off = [&] {
-      return hn::BitCast(di64, hn::PromoteTo(hn::Rebind<std::uint64_t, D>(), hn::Sub(v, hn::Set(du32, lo))));
+    const auto within = [&](std::size_t width) {
+      return hn::AllTrue(du32, hn::Lt(off32, hn::Set(du32, static_cast<std::uint32_t>(width))));
     };
-    if (hi - lo < lanes && std::size_t{lo} + lanes <= n) {
+    const auto off = [&] { return hn::BitCast(di64, hn::PromoteTo(hn::Rebind<std::uint64_t, D>(), off32)); };
+    if (std::size_t{lo} + lanes <= n && within(lanes)) {
       r.window = 1;
       r.base = lo;
       r.offset = hn::IndicesFromVec(d, off());
     } else if constexpr (wide_window<D>()) {
-      if (hi - lo < 2 * lanes && std::size_t{lo} + 2 * lanes <= n) {
+      if (std::size_t{lo} + 2 * lanes <= n && within(2 * lanes)) {
         r.window = 2;
         r.base = lo;
         wide_indices(r, off());
