@@ -213,6 +213,29 @@ TEST(BiaxialRun, SkinDoesNotChangeTheRun) {
   fs::remove_all(dir);
 }
 
+TEST(BiaxialRun, AnEscapedDiscStopsTheRunNamingTheCycleOfTheRunAndOfTheCompression) {
+  // a strain of 0.3 in 3 cycles throws discs out of the small specimen: the run stops with an
+  // error that names the disc, the system's cycle (preparation included) and the compression's
+  // own cycle, the one history.csv counts
+  const fs::path dir = fresh_dir("escape");
+  const Result r = run_mdem({"run", (source_dir() / "scenes" / "small_biaxial.toml").string(), "--out",
+                             (dir / "out").string(), "--quiet", "--set", "loading.cycles=3", "--set",
+                             "loading.axial_strain=0.3", "--set", "run.cache=" + (dir / "cache").string()},
+                            dir);
+  EXPECT_NE(r.code, 0);
+  const std::size_t at = r.err.find("escaped the specimen at cycle ");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  unsigned long long cycle = 0, compression = 0;
+  ASSERT_EQ(std::sscanf(r.err.c_str() + at, "escaped the specimen at cycle %llu (compression cycle %llu,", &cycle,
+                        &compression),
+            2)
+      << r.err;
+  EXPECT_GE(compression, 1u);
+  EXPECT_LE(compression, 3u);
+  EXPECT_GT(cycle, compression) << "the system's count includes the preparation's cycles";
+  fs::remove_all(dir);
+}
+
 TEST(BiaxialRun, ExistingOutputFolderIsRefusedWithoutForce) {
   const fs::path dir = fresh_dir("exists");
   std::ofstream(dir / "keep.txt") << "x";
