@@ -95,33 +95,33 @@ void set_loading_state(CompressionState& s, const LoadingState& l) {
 /// strains and ratios; fails when a stress is not finite or a disc escaped (after telling obs).
 Record measure_cycle(const System& sys, const Scene& sc, const CompressionState& s, bool platens, double eps11,
                      const BiaxialMeasures& m, RunObserver& obs) {
-  const auto c0 = static_cast<std::uint64_t>(s.preparation_cycles);
+  // the system's cycle counts the preparation's too; the compression's own, history.csv's
+  const auto cycle = static_cast<unsigned long long>(sys.cycle);
+  const auto compression_cycle =
+      static_cast<unsigned long long>(sys.cycle - static_cast<std::uint64_t>(s.preparation_cycles));
   Record r;
   r.m = m;
-  r.cycle = static_cast<double>(sys.cycle - c0);
+  r.cycle = static_cast<double>(compression_cycle);
   r.eps11 = eps11;
   r.epsv = (s.a0 - m.area) / s.a0;
   r.ratio = m.sigma(0, 0) != 0.0 ? m.sigma(1, 1) / m.sigma(0, 0) : 0.0;
   if (!std::isfinite(m.sigma.sum()) || !std::isfinite(m.kinetic_energy))
     throw NonFiniteError(format("a stress or the kinetic energy is not finite at cycle %llu (compression cycle %llu, "
-                                "eps11 = %.4f)",
-                                static_cast<unsigned long long>(sys.cycle),
-                                static_cast<unsigned long long>(sys.cycle - c0), eps11) +
+                                "eps11 = %.4f)", cycle, compression_cycle, eps11) +
                          obs.failure_note());
   if (const std::int64_t esc = find_escaped(sys); esc >= 0) {
     obs.escaped(sys, r);  // keep the evidence: the state and a snapshot of the moment it was found
     const std::uint32_t k = sys.particles.index_of[static_cast<std::size_t>(esc)];
     throw std::runtime_error(format("disc %lld escaped the specimen at cycle %llu (compression cycle %llu, eps11 = "
                                     "%.4f, at x = %.5f m, y = %.5f m)",
-                                    static_cast<long long>(esc), static_cast<unsigned long long>(sys.cycle),
-                                    static_cast<unsigned long long>(sys.cycle - c0), eps11, sys.particles.x[k],
+                                    static_cast<long long>(esc), cycle, compression_cycle, eps11, sys.particles.x[k],
                                     sys.particles.y[k]));
   }
   const double total_load = m.platen_load + m.membrane_load;
   r.membrane_share = total_load > 0 ? std::abs(m.membrane_load) / total_load : 0.0;
   // the axial stress the platens apply to the specimen over the pressure the membranes apply
   r.boundary_ratio = platens ? m.platen_stress / sc.loading.confining_pressure : 0.0;
-  r.time = static_cast<double>(sys.cycle - c0) * sc.time.dt;
+  r.time = static_cast<double>(compression_cycle) * sc.time.dt;
   return r;
 }
 

@@ -494,6 +494,8 @@ void ContactList::rebuild_gather(const Particles& p) {
 
 void ContactList::gather_in_key_order(const Particles& p) {
   const std::size_t n = size();
+  // a record's place (4 c) and the zero record's (4 n) are 32-bit slice entries
+  if (n >= (std::size_t{1} << 30)) throw std::length_error("ContactList: more than 2^30 contacts");
   for (auto* v : {&fx, &fy, &fn, &ft, &moment}) v->assign(n, 0.0);
   torque.assign(2 * n, 0.0);
   result4.assign(4 * n + 4, 0.0);  // and the zero record the gather's padded slots read
@@ -526,7 +528,6 @@ void ContactList::gather_in_key_order(const Particles& p) {
       width = std::max(width, gather_start[k + 1] - gather_start[k]);
     slice_start[sl + 1] = slice_start[sl] + gather_lanes * width;
   }
-  if (n >= (std::size_t{1} << 30)) throw std::length_error("ContactList: more than 2^30 contacts");
   const auto zero_record = static_cast<std::uint32_t>(4 * n);
   slice_entry.resize(slice_start[ns]);
   slice_side.resize(slice_start[ns] / gather_lanes);

@@ -74,9 +74,9 @@ struct ContactList {
                                    // (a gather entry indexes it)
   aligned_vector<std::uint8_t> state;  // ContactState bits
   // the same forces and torques once more, four doubles a contact (fx, fy, torque_i, torque_j at
-  // 4c ..), and four zeros after the last, what the sliced gather reads: one line for a contact's four values where the arrays
-  // above need three, loaded eight contacts at a time and transposed in place of three SIMD
-  // gathers (slow on AMD Zen). Every force pass writes it; compute_forces() (Store::all) also
+  // 4c ..) and four zeros after the last, what the sliced gather reads: one line for a contact's
+  // four values where the arrays above need three, loaded eight contacts at a time and transposed
+  // in place of three SIMD gathers (slow on AMD Zen). Every force pass writes it; compute_forces() (Store::all) also
   // the arrays above, System::step() it alone. After setting the arrays above by hand, call
   // copy_results_for_gather().
   aligned_vector<double> result4;
@@ -101,6 +101,7 @@ struct ContactList {
   // last contact's (4 size()) and side 1. One branch per slice instead of one per disc, and no
   // arithmetic on the entries.
   static constexpr std::uint32_t gather_lanes = 8;
+  static_assert(gather_lanes <= 8, "a slot's side bits are one byte");
   aligned_vector<std::uint32_t> slice_start;  // size slices + 1
   aligned_vector<std::uint32_t> slice_entry;
   aligned_vector<std::uint8_t> slice_side;
