@@ -70,8 +70,11 @@ inline void contact_counters(benchmark::State& state, const Prepared& prep) {
 }
 
 /// The counters of a full-cycle benchmark on `sys` after the timed loop: disc-cycles/s, s per disc
-/// and per pair, the pair and touching counts, and rebuilds per cycle since `rebuilds0`.
-inline void cycle_counters(benchmark::State& state, const System& sys, std::uint64_t rebuilds0) {
+/// and per pair, the pair and touching counts, rebuilds per cycle since `rebuilds0`, and the bytes
+/// the discs' and the contacts' arrays hold (B/disc, B/pair: what the N sweep's memory traffic is
+/// made of). The touching count takes one compute_forces() (after the timing): step() does not
+/// store the contacts' states.
+inline void cycle_counters(benchmark::State& state, System& sys, std::uint64_t rebuilds0) {
   const auto n_disc = static_cast<double>(sys.particles.size());
   const auto n_pair = static_cast<double>(sys.contacts.size());
   state.counters["discs"] = n_disc;
@@ -79,9 +82,12 @@ inline void cycle_counters(benchmark::State& state, const System& sys, std::uint
   state.counters["discs/s"] = per_second(n_disc);  // disc-cycles per second
   state.counters["s/disc"] = seconds_per(n_disc);  // s per disc-cycle
   state.counters["s/pair"] = seconds_per(n_pair);
-  state.counters["touching"] = static_cast<double>(sys.contacts.touching_count(0, sys.contacts.size()));
   state.counters["rebuilds/cycle"] = benchmark::Counter(static_cast<double>(sys.rebuilds - rebuilds0),
                                                         benchmark::Counter::kAvgIterations);
+  state.counters["B/disc"] = static_cast<double>(sys.particles.bytes()) / n_disc;
+  state.counters["B/pair"] = static_cast<double>(sys.contacts.bytes()) / n_pair;
+  sys.compute_forces();
+  state.counters["touching"] = static_cast<double>(sys.contacts.touching_count(0, sys.contacts.size()));
 }
 
 /// Times one System::step a benchmark iteration on packing `pk` with the Table 1 law (alpha), the

@@ -55,6 +55,15 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  // MDEM_BENCH_PREFETCH=never|always: the passes' software prefetching forced (mdem::use_prefetch)
+  if (const char* want = std::getenv("MDEM_BENCH_PREFETCH")) {
+    const std::string w = want;
+    if (w != "never" && w != "always" && w != "automatic") {
+      std::fprintf(stderr, "MDEM_BENCH_PREFETCH=%s: not one of never, always, automatic\n", want);
+      return 2;
+    }
+    mdem::use_prefetch(w == "never" ? mdem::Prefetch::never : w == "always" ? mdem::Prefetch::always : mdem::Prefetch::automatic);
+  }
   std::string error;
   if (const mdem::bench::Prepared* p = mdem::bench::prepared(error)) {
     benchmark::AddCustomContext("mdem_packing", mdem::bench::packing_path());

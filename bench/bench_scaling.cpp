@@ -60,6 +60,38 @@ void BM_system_step_scaled(benchmark::State& state) {
   time_cycles(state, *pk, alpha, Kernel::fast, true);
 }
 
+// The memory floor beside the sweep: how fast this host streams arrays far larger than its caches
+// (3 x 256 MB), on 1 and 2 threads. arg 0: 0 read (the sum of one array), 1 triad (a = b + 3 c:
+// two arrays read, one written). "B/s": the bytes the loop names (8 and 24 an element), without
+// the triad's write-allocate reads (8 more). The 1M-disc cycle moves about 650 bytes a disc
+// (docs/performance.md, N sweep): its floor is that over this rate.
+void BM_memory_stream(benchmark::State& state) {
+  constexpr std::size_t n = std::size_t{32} << 20;  // doubles an array
+  static aligned_vector<double> a(n, 1.0), b(n, 2.0), c(n, 0.5);
+  const bool triad = state.range(0) == 1;
+  use_threads(state, static_cast<int>(state.range(1)));
+  const auto count = static_cast<std::ptrdiff_t>(n);
+  double sum = 0.0;
+  for (auto _ : state) {
+    if (triad) {
+#pragma omp parallel for schedule(static)
+      for (std::ptrdiff_t k = 0; k < count; ++k) a[k] = b[k] + 3.0 * c[k];
+    } else {
+#pragma omp parallel for simd schedule(static) reduction(+ : sum)
+      for (std::ptrdiff_t k = 0; k < count; ++k) sum += a[k];
+    }
+    benchmark::DoNotOptimize(sum);
+    benchmark::ClobberMemory();
+  }
+  state.counters["B/s"] = benchmark::Counter(static_cast<double>(n * (triad ? 24 : 8)),
+                                             benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_memory_stream)
+    ->ArgNames({"triad", "threads"})
+    ->ArgsProduct({{0, 1}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
 // Registered by hand: the timed cycle count differs per N (Iterations() is per registration).
 [[maybe_unused]] const bool registered = [] {
   const char* env = std::getenv("MDEM_SCALING_CYCLES");

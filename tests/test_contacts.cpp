@@ -492,6 +492,43 @@ TEST(ContactsKernels, EverySimdTargetGivesTheSameBits) {
   EXPECT_GT(exercise(best).wall_touching, 10u);
 }
 
+TEST(ContactsKernels, PrefetchingGivesTheSameBitsAndStartsAtTheSizesItPaysAt) {
+  // The passes' prefetches are hints: forced on for the squeezed packing (1200 discs, below both
+  // sizes they start at), 300 cycles (pair and wall contacts, the blocks the prefetching loop
+  // runs and the ones after it) must give the bits of the same cycles without them.
+  BoxSpec spec;
+  spec.nx = 40;
+  spec.ny = 30;
+  spec.seed = 13;
+  spec.v_rand = 0.05;
+  spec.w_rand = 10.0;
+  spec.lid_speed = 0.2;
+  spec.chain_row = 12;
+  System start = make_box(spec);
+  start.params.specimen.alpha = 1.0;
+  for (int n = 0; n < 50; ++n) start.step();
+  System plain = start, prefetched = start;
+  use_prefetch(Prefetch::never);
+  ASSERT_FALSE(prefetch_plan(1u << 30, 1u << 30).discs_j);
+  for (int n = 0; n < 300; ++n) plain.step();
+  use_prefetch(Prefetch::always);
+  ASSERT_TRUE(prefetch_plan(1, 1).discs_j && prefetch_plan(1, 1).records);
+  for (int n = 0; n < 300; ++n) prefetched.step();
+  use_prefetch(Prefetch::automatic);
+  measured_cycle(plain);
+  measured_cycle(prefetched);
+  const std::string diff = first_difference(plain, prefetched);
+  EXPECT_TRUE(diff.empty()) << diff;
+  EXPECT_GT(exercise(plain).sliding, 50u);
+  // automatic: none for the paper's specimen, the pass's from 63k discs, both from 1M
+  // (BM_system_step_scaled's sizes and pair counts)
+  const PrefetchPlan paper = prefetch_plan(15840, 36808), p63k = prefetch_plan(63360, 148035),
+                     p1m = prefetch_plan(1013760, 2378217);
+  EXPECT_FALSE(paper.discs_j || paper.records);
+  EXPECT_TRUE(p63k.discs_j && !p63k.records);
+  EXPECT_TRUE(p1m.discs_j && p1m.records);
+}
+
 // ---------------------------------------------------------------------------------------------
 
 TEST(ContactsClassify, EveryPairTakesTheClassOfItsGroupsAndLinksAreDroppedOnlyWhenAsked) {

@@ -216,13 +216,33 @@ HWY_INLINE void contact_block(D d, const LawConstants<D>& k, RollingLever lever,
   hn::StoreU(hn::TruncateTo(du8, state), du8, cl.state.data() + c);
 }
 
-/// Contacts [begin, end) in blocks of d's lanes, the rest one by one (the same bits).
+/// Asks for the lines of the motion (x, y, vx, vy, omega) of the discs j[0, n): a hint, no value
+/// changes.
+HWY_INLINE void prefetch_motion(const Particles& s, const std::uint32_t* j, std::size_t n) {
+  for (std::size_t l = 0; l < n; ++l) {
+    for (const aligned_vector<double>* field : {&s.x, &s.y, &s.vx, &s.vy, &s.omega})
+      __builtin_prefetch(field->data() + j[l]);
+  }
+}
+
+/// Contacts [begin, end) in blocks of d's lanes, the rest one by one (the same bits). With
+/// `prefetch`, each block first asks for the motion of the discs j of the block
+/// prefetch_blocks_ahead further on: gathered, they are the pass's only loads no hardware
+/// prefetcher foresees.
 template <LawVariant V, bool Kept, Store S, class D>
 void contact_pass(D d, const ContactParams& p, const Particles& s, ContactList& cl, std::size_t begin,
-                  std::size_t end, double dt) {
+                  std::size_t end, double dt, bool prefetch = false) {
+  constexpr std::size_t prefetch_blocks_ahead = 8;  // BM_system_step_scaled at 1M discs: 4 to 32 within 3 %
   const LawConstants<D> k(d, p, dt);
   const std::size_t lanes = hn::Lanes(d);
   std::size_t c = begin;
+  if (prefetch && hn::MaxLanes(D()) > 1) {
+    const std::size_t ahead = prefetch_blocks_ahead * lanes;
+    for (; c + ahead + lanes <= end; c += lanes) {
+      prefetch_motion(s, cl.j.data() + c + ahead, lanes);
+      contact_block<V, Kept, S>(d, k, p.lever, p.rolling_length, s, cl, c);
+    }
+  }
   for (; c + lanes <= end; c += lanes) contact_block<V, Kept, S>(d, k, p.lever, p.rolling_length, s, cl, c);
   if constexpr (hn::MaxLanes(D()) > 1) {
     const OneLane d1;
@@ -286,11 +306,14 @@ HWY_INLINE EntryForces<D> load_entries(D d, const double* r4, const std::uint32_
 /// entries: the bits of the scalar loop
 ///   fx = 0; for each entry: fx += (is_j ? 1 : -1) * cl.fx[c]; tq += cl.torque[entry].
 /// The force on disc i is the contact's with its sign bit flipped, what the product by -1 gives.
-template <class D>
+/// Prefetch: each slot first asks for the records of the slot prefetch_slots_ahead further on in
+/// slice_entry (a hint, no value changes).
+template <bool Prefetch, class D>
 void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std::size_t s1,
                    const std::uint8_t* hold) {
   constexpr std::size_t L = ContactList::gather_lanes;
-  const std::size_t lanes = hn::Lanes(d), np = p.size();
+  constexpr std::size_t prefetch_slots_ahead = 32;  // BM_system_step_scaled at 1M discs: 16 to 64 within 2 %
+  const std::size_t lanes = hn::Lanes(d), np = p.size(), entries = cl.slice_entry.size();
   const Vec<D> zero = hn::Zero(d), flip_sign = hn::Set(d, -0.0);
   const double* r4 = cl.result4.data();
   for (std::size_t s = s0; s < s1; ++s) {
@@ -302,6 +325,11 @@ void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std
       if (k0 >= np) break;
       Vec<D> fx = zero, fy = zero, tq = zero;
       for (std::uint32_t u = 0; u < width; ++u) {
+        if constexpr (Prefetch) {
+          const std::size_t at = cl.slice_start[s] + L * (u + prefetch_slots_ahead) + g;
+          if (at + lanes <= entries)
+            for (std::size_t l = 0; l < lanes; ++l) __builtin_prefetch(r4 + cl.slice_entry[at + l]);
+        }
         const auto bits = static_cast<std::uint8_t>(sides[u] >> g);
         const Mask<D> is_j = hn::LoadMaskBits(d, &bits);
         const Vec<D> flip = hn::IfThenZeroElse(is_j, flip_sign);
@@ -341,18 +369,22 @@ void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std
 
 }  // namespace
 
-void GatherSlices(Particles& p, const ContactList& cl, std::size_t s0, std::size_t s1, const std::uint8_t* hold) {
-  const hn::ScalableTag<double> d;
-  if constexpr (hn::MaxLanes(d) <= ContactList::gather_lanes) gather_slices(d, p, cl, s0, s1, hold);
-  else gather_slices(hn::CappedTag<double, ContactList::gather_lanes>(), p, cl, s0, s1, hold);
+void GatherSlices(Particles& p, const ContactList& cl, std::size_t s0, std::size_t s1, const std::uint8_t* hold,
+                  bool prefetch) {
+  const auto gather = [&](auto d) {
+    if (prefetch) gather_slices<true>(d, p, cl, s0, s1, hold);
+    else gather_slices<false>(d, p, cl, s0, s1, hold);
+  };
+  if constexpr (hn::MaxLanes(hn::ScalableTag<double>()) <= ContactList::gather_lanes) gather(hn::ScalableTag<double>());
+  else gather(hn::CappedTag<double, ContactList::gather_lanes>());
 }
 
 void FastPass(const ContactParams& p, LawVariant v, const Particles& s, ContactList& cl,
-              std::size_t begin, std::size_t end, double dt, Store store) {
+              std::size_t begin, std::size_t end, double dt, Store store, bool prefetch) {
   const hn::ScalableTag<double> d;
   dispatch_variant(v, [&]<LawVariant V>() {
-    if (store == Store::all) contact_pass<V, true, Store::all>(d, p, s, cl, begin, end, dt);
-    else contact_pass<V, true, Store::forces>(d, p, s, cl, begin, end, dt);
+    if (store == Store::all) contact_pass<V, true, Store::all>(d, p, s, cl, begin, end, dt, prefetch);
+    else contact_pass<V, true, Store::forces>(d, p, s, cl, begin, end, dt, prefetch);
   });
 }
 
@@ -399,6 +431,21 @@ bool use_simd_target(const std::string& name, std::string& choices) {
     }
   }
   return false;
+}
+
+namespace {
+Prefetch prefetch_choice = Prefetch::automatic;
+}
+
+void use_prefetch(Prefetch choice) { prefetch_choice = choice; }
+
+PrefetchPlan prefetch_plan(std::size_t discs, std::size_t contacts) {
+  switch (prefetch_choice) {
+    case Prefetch::never: return {false, false};
+    case Prefetch::always: return {true, true};
+    case Prefetch::automatic: break;
+  }
+  return {discs >= prefetch_discs_from, contacts >= prefetch_records_from};
 }
 
 const char* simd_target() {
@@ -583,7 +630,9 @@ void pair_forces_block(const ContactParams& p, LawVariant v, const Particles& pa
                        std::size_t begin, std::size_t end, double dt, Kernel kernel, Store store) {
   if (begin >= end) return;
   if (kernel == Kernel::reference) HWY_DYNAMIC_DISPATCH(ReferencePass)(p, v, parts, cl, begin, end, dt);
-  else HWY_DYNAMIC_DISPATCH(FastPass)(p, v, parts, cl, begin, end, dt, store);
+  else
+    HWY_DYNAMIC_DISPATCH(FastPass)(p, v, parts, cl, begin, end, dt, store,
+                                   prefetch_plan(parts.size(), cl.size()).discs_j);
 }
 
 void require_measured(const ContactList& cl, const char* who) {
@@ -612,7 +661,9 @@ void pair_forces(const ContactParams& p, LawVariant v, const Particles& parts, C
 
 void gather_forces_block(Particles& parts, const ContactList& cl, std::size_t slice_begin,
                          std::size_t slice_end, const std::uint8_t* hold) {
-  if (slice_begin < slice_end) HWY_DYNAMIC_DISPATCH(GatherSlices)(parts, cl, slice_begin, slice_end, hold);
+  if (slice_begin < slice_end)
+    HWY_DYNAMIC_DISPATCH(GatherSlices)(parts, cl, slice_begin, slice_end, hold,
+                                       prefetch_plan(parts.size(), cl.size()).records);
 }
 
 void gather_forces_discs(Particles& parts, const ContactList& cl, std::span<const std::uint32_t> discs) {

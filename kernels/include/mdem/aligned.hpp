@@ -43,4 +43,10 @@ struct AlignedAllocator {
 template <class T>
 using aligned_vector = std::vector<T, AlignedAllocator<T>>;
 
+/// The bytes the arrays hold (their capacities), for the memory a system takes.
+template <class... V>
+std::size_t bytes_held(const V&... arrays) {
+  return (std::size_t{0} + ... + (arrays.capacity() * sizeof(typename V::value_type)));
+}
+
 }  // namespace mdem

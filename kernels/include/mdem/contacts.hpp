@@ -140,6 +140,14 @@ struct ContactList {
   /// result4 from fx, fy and torque (for callers that set those by hand).
   void copy_results_for_gather();
 
+  /// The bytes the arrays hold (the pairs, the history, the results, the pair constants and both
+  /// gathers' layouts).
+  [[nodiscard]] std::size_t bytes() const {
+    return bytes_held(i, j, key, u_s, theta_r, fx, fy, fn, ft, moment, torque, state, result4, pair_r_i, pair_r_j,
+                      pair_r_eff, pair_root_m, gather_start, gather_entry, slice_start, slice_entry, slice_side,
+                      key_order);
+  }
+
   /// Number of touching contacts (specimen and boundary) after the last force pass.
   [[nodiscard]] std::size_t touching_count(std::size_t begin, std::size_t end) const;
 
@@ -157,6 +165,33 @@ const char* simd_target();
 /// AVX-512 host; an empty name restores the best. False, and `choices` the targets there are, if
 /// this build and CPU have no such target.
 bool use_simd_target(const std::string& name, std::string& choices);
+
+/// Software prefetching in the fast pass and the gather, for specimens whose arrays leave the
+/// caches: what the hardware's stream prefetchers cannot foresee, the lines of the discs j the
+/// pass gathers and of the records the gather reads. Hints only: every choice gives the same bits.
+enum class Prefetch : std::uint8_t {
+  automatic,  // by size: prefetch_discs_from, prefetch_records_from
+  never,
+  always,
+};
+/// From this many discs the pass prefetches its discs j: their motion (40 bytes a disc) no longer
+/// fits a core's L2. BM_system_step_scaled on Zen 5 (1 MB of L2), 1 thread, the pass's prefetch
+/// alone: about 1 % slower at 15840 discs (634 kB), 0.95x at 63360, 0.75x at 1M.
+inline constexpr std::size_t prefetch_discs_from = 32768;
+/// From this many contacts the gather prefetches its records (32 bytes a contact), on top of the
+/// pass's: 4-9 % slower at 148k contacts (63360 discs), 0.95x at 594k (253440 discs), 0.89x at
+/// 2.4M (1M discs). Both together, bench/ab.py 3 x 3: 0.77x / 0.90x at 253k discs (1 / 2 threads),
+/// 0.67x / 0.67x at 1M.
+inline constexpr std::size_t prefetch_records_from = 262144;
+/// What the fast pass and the gather prefetch for a system of this size.
+struct PrefetchPlan {
+  bool discs_j = false;  // the pass: the motion of the discs j a few blocks ahead
+  bool records = false;  // the gather: the records of the slots a few slots ahead
+};
+PrefetchPlan prefetch_plan(std::size_t discs, std::size_t contacts);
+/// Sets the choice for every pass and gather of this process (benchmarks and tests; automatic by
+/// default). Not thread-safe: call it outside the passes.
+void use_prefetch(Prefetch choice);
 
 /// Contact-wise pass over contacts [begin, end): computes every contact with the law of `p`
 /// (variant v), updates its history and stores its results. Both kernels run the one law of

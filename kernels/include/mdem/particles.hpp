@@ -49,6 +49,12 @@ struct Particles {
   /// Sets fx, fy, torque to zero.
   void clear_forces();
 
+  /// The bytes the arrays hold: 112 a disc (13 doubles and the small fields) and index_of's 4 an id.
+  [[nodiscard]] std::size_t bytes() const {
+    return bytes_held(x, y, vx, vy, omega, theta, fx, fy, torque, radius, inv_mass, inv_inertia, id, group, chain,
+                      tracer, index_of);
+  }
+
   [[nodiscard]] double mass(std::size_t i) const { return inv_mass[i] > 0 ? 1.0 / inv_mass[i] : 0.0; }
   [[nodiscard]] bool is_inner(std::size_t i) const { return group[i] == static_cast<std::uint8_t>(Group::inner); }
 };
