@@ -91,6 +91,28 @@ void measured_cycle(System& s) {
   s.integrate();
 }
 
+/// The squeezed packing the kernel comparisons run on: 40 x 30 discs with random velocities and
+/// spins, a moving lid and a membrane chain at row 12 (pair and wall contacts, both classes).
+BoxSpec squeezed_spec() {
+  BoxSpec spec;
+  spec.nx = 40;
+  spec.ny = 30;
+  spec.seed = 13;
+  spec.v_rand = 0.05;
+  spec.w_rand = 10.0;
+  spec.side_walls = false;
+  spec.lid_speed = 0.2;
+  spec.chain_row = 12;
+  return spec;
+}
+/// Its system with rolling on (alpha = 1), 50 cycles in.
+System squeezed_start(const BoxSpec& spec) {
+  System start = make_box(spec);
+  start.params.specimen.alpha = 1.0;
+  for (int n = 0; n < 50; ++n) start.step();
+  return start;
+}
+
 // Counts of what the run exercised, so that a pass means something.
 struct Exercise {
   std::size_t touching = 0, sliding = 0, rolling_slip = 0, boundary_touching = 0, wall_touching = 0;
@@ -438,18 +460,8 @@ TEST(ContactsKernels, EverySimdTargetGivesTheSameBits) {
   // most 8 multiply-adds, each rounded once more, by at most an ulp of the terms) plus k_n times
   // 4 eps (r_i + r_j): the centre distance's own rounding (an ulp of r_i + r_j or two) enters the
   // overlap delta = r_i + r_j - |x_j - x_i| whole.
-  BoxSpec spec;
-  spec.nx = 40;
-  spec.ny = 30;
-  spec.seed = 13;
-  spec.v_rand = 0.05;
-  spec.w_rand = 10.0;
-  spec.side_walls = false;
-  spec.lid_speed = 0.2;
-  spec.chain_row = 12;
-  System start = make_box(spec);
-  start.params.specimen.alpha = 1.0;
-  for (int n = 0; n < 50; ++n) start.step();
+  const BoxSpec spec = squeezed_spec();
+  const System start = squeezed_start(spec);
   const std::vector<std::int64_t> targets = hwy::SupportedAndGeneratedTargets();  // best first
   ASSERT_FALSE(targets.empty());
   System best;
@@ -496,17 +508,7 @@ TEST(ContactsKernels, PrefetchingGivesTheSameBitsAndStartsAtTheSizesItPaysAt) {
   // The passes' prefetches are hints: forced on for the squeezed packing (1200 discs, below both
   // sizes they start at), 300 cycles (pair and wall contacts, the blocks the prefetching loop
   // runs and the ones after it) must give the bits of the same cycles without them.
-  BoxSpec spec;
-  spec.nx = 40;
-  spec.ny = 30;
-  spec.seed = 13;
-  spec.v_rand = 0.05;
-  spec.w_rand = 10.0;
-  spec.lid_speed = 0.2;
-  spec.chain_row = 12;
-  System start = make_box(spec);
-  start.params.specimen.alpha = 1.0;
-  for (int n = 0; n < 50; ++n) start.step();
+  const System start = squeezed_start(squeezed_spec());
   System plain = start, prefetched = start;
   use_prefetch(Prefetch::never);
   ASSERT_FALSE(prefetch_plan(1u << 30, 1u << 30).discs_j);
