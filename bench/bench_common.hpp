@@ -107,12 +107,12 @@ inline void time_cycles(benchmark::State& state, const Packing& pk, double alpha
   // adapted: long enough for the governor's first windows (its start-up probe)
   for (int k = 0; k < (adapt ? 30 * warmup_cycles : warmup_cycles); ++k) {
     sys.step();
-    frame.restore(sys.particles);
+    frame.restore(sys);
   }
   const std::uint64_t rebuilds0 = sys.rebuilds;
   for (auto _ : state) {
     sys.step();
-    frame.restore(sys.particles);
+    frame.restore(sys);
     benchmark::ClobberMemory();
   }
   cycle_counters(state, sys, rebuilds0);

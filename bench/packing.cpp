@@ -2,6 +2,9 @@
 
 #include "mdem/biaxial/laws.hpp"
 #include "mdem/scene.hpp"
+#include "mdem/threading.hpp"
+
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -228,6 +231,39 @@ void Frame::restore(Particles& p) const {
     p.vx[k] = 0.0;
     p.vy[k] = 0.0;
     p.omega[k] = 0.0;
+  }
+}
+
+void Frame::restore(System& sys) const {
+  const bool threaded = static_cast<std::ptrdiff_t>(sys.particles.size()) > parallel_threshold;  // as System
+  const int nt = !threaded ? 1 : sys.params.adapt_threads ? sys.governor().threads() : omp_get_max_threads();
+  const System::Layout layout = sys.layout();
+  const auto parts = static_cast<int>(System::layout_parts);
+  if (nt < 2 || layout.part_begin.empty() || parts % nt != 0) {
+    restore(sys.particles);
+    return;
+  }
+  Particles& p = sys.particles;
+  const int per = parts / nt;
+  // the thread that moves disc k: its part's, and thread 0 for the held discs after the parts
+  const auto owner = [&](std::size_t k) {
+    if (k >= layout.free_discs) return 0;
+    int t = nt - 1;
+    while (t > 0 && k < layout.part_begin[static_cast<std::size_t>(t * per)]) --t;
+    return t;
+  };
+#pragma omp parallel num_threads(nt)
+  {
+    const int t = omp_get_thread_num();
+    for (std::size_t f = 0; f < ids.size(); ++f) {
+      const std::uint32_t k = p.index_of[ids[f]];
+      if (owner(k) != t) continue;
+      p.x[k] = x[f];
+      p.y[k] = y[f];
+      p.vx[k] = 0.0;
+      p.vy[k] = 0.0;
+      p.omega[k] = 0.0;
+    }
   }
 }
 

@@ -74,6 +74,13 @@ struct Frame {
   std::vector<std::uint32_t> ids;
   std::vector<double> x, y;  // m
   void restore(Particles& p) const;
+  /// The same after a step of `sys`, each disc put back by the thread that moves it in sys's
+  /// thread layout (the parts of thread t of the team), in one parallel region: done by one
+  /// thread, the writes to the other thread's discs made it read those lines back across the
+  /// cores in its next contact pass (BM_system_step on 2 threads 145-149 us a cycle against 129,
+  /// Zen 5, far placement: 17-20 us that were the harness's, not the cycle's; LAMMPS's ranks
+  /// each fix their own atoms). The same values either way.
+  void restore(System& sys) const;
 };
 Frame edge_frame(const Packing& pk, double skin);
 
