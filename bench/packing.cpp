@@ -223,15 +223,16 @@ const Prepared* prepared(std::string& error) {
   return &prep;
 }
 
+void Frame::put_back(Particles& p, std::size_t f, std::uint32_t k) const {
+  p.x[k] = x[f];
+  p.y[k] = y[f];
+  p.vx[k] = 0.0;
+  p.vy[k] = 0.0;
+  p.omega[k] = 0.0;
+}
+
 void Frame::restore(Particles& p) const {
-  for (std::size_t f = 0; f < ids.size(); ++f) {
-    const std::uint32_t k = p.index_of[ids[f]];
-    p.x[k] = x[f];
-    p.y[k] = y[f];
-    p.vx[k] = 0.0;
-    p.vy[k] = 0.0;
-    p.omega[k] = 0.0;
-  }
+  for (std::size_t f = 0; f < ids.size(); ++f) put_back(p, f, p.index_of[ids[f]]);
 }
 
 void Frame::restore(System& sys) const {
@@ -257,12 +258,7 @@ void Frame::restore(System& sys) const {
     const int t = omp_get_thread_num();
     for (std::size_t f = 0; f < ids.size(); ++f) {
       const std::uint32_t k = p.index_of[ids[f]];
-      if (owner(k) != t) continue;
-      p.x[k] = x[f];
-      p.y[k] = y[f];
-      p.vx[k] = 0.0;
-      p.vy[k] = 0.0;
-      p.omega[k] = 0.0;
+      if (owner(k) == t) put_back(p, f, k);
     }
   }
 }

@@ -81,6 +81,10 @@ struct Frame {
   /// Zen 5, far placement: 17-20 us that were the harness's, not the cycle's; LAMMPS's ranks
   /// each fix their own atoms). The same values either way.
   void restore(System& sys) const;
+
+ private:
+  /// Frame disc f (array index k) at its place, at rest.
+  void put_back(Particles& p, std::size_t f, std::uint32_t k) const;
 };
 Frame edge_frame(const Packing& pk, double skin);
 
