@@ -63,7 +63,7 @@ void BM_system_step_scaled(benchmark::State& state) {
 // The memory floor beside the sweep: how fast this host streams arrays far larger than its caches
 // (3 x 256 MB), on 1 and 2 threads. arg 0: 0 read (the sum of one array), 1 triad (a = b + 3 c:
 // two arrays read, one written). "B/s": the bytes the loop names (8 and 24 an element), without
-// the triad's write-allocate reads (8 more). The 1M-disc cycle moves about 650 bytes a disc
+// the triad's write-allocate reads (8 more). The 1M-disc cycle moves about 540-610 bytes a disc
 // (docs/performance.md, N sweep): its floor is that over this rate.
 void BM_memory_stream(benchmark::State& state) {
   constexpr std::size_t n = std::size_t{32} << 20;  // doubles an array

@@ -2,7 +2,6 @@
 
 #include "mdem/biaxial/laws.hpp"
 #include "mdem/scene.hpp"
-#include "mdem/threading.hpp"
 
 #include <omp.h>
 
@@ -236,8 +235,7 @@ void Frame::restore(Particles& p) const {
 }
 
 void Frame::restore(System& sys) const {
-  const bool threaded = static_cast<std::ptrdiff_t>(sys.particles.size()) > parallel_threshold;  // as System
-  const int nt = !threaded ? 1 : sys.params.adapt_threads ? sys.governor().threads() : omp_get_max_threads();
+  const int nt = !sys.threaded() ? 1 : sys.params.adapt_threads ? sys.governor().threads() : omp_get_max_threads();
   const System::Layout layout = sys.layout();
   const auto parts = static_cast<int>(System::layout_parts);
   if (nt < 2 || layout.part_begin.empty() || parts % nt != 0) {

@@ -326,6 +326,7 @@ void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std
       Vec<D> fx = zero, fy = zero, tq = zero;
       for (std::uint32_t u = 0; u < width; ++u) {
         if constexpr (Prefetch) {
+          // by index, not by pointer: the place ahead may lie past the last slice
           const std::size_t at = cl.slice_start[s] + L * (u + prefetch_slots_ahead) + g;
           if (at + lanes <= entries)
             for (std::size_t l = 0; l < lanes; ++l) __builtin_prefetch(r4 + cl.slice_entry[at + l]);

@@ -49,7 +49,8 @@ struct Particles {
   /// Sets fx, fy, torque to zero.
   void clear_forces();
 
-  /// The bytes the arrays hold: 112 a disc (13 doubles and the small fields) and index_of's 4 an id.
+  /// The bytes the arrays hold: 110 a disc (twelve doubles, id, group, chain, tracer, and index_of's
+  /// 4 an id).
   [[nodiscard]] std::size_t bytes() const {
     return bytes_held(x, y, vx, vy, omega, theta, fx, fy, torque, radius, inv_mass, inv_inertia, id, group, chain,
                       tracer, index_of);

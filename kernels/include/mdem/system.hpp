@@ -122,6 +122,9 @@ class System {
   };
   [[nodiscard]] Layout layout() const { return {free_discs_, part_begin_, {contact_split_[0], contact_split_[1]}}; }
 
+  /// Whether compute_forces/integrate/step thread this system (more discs than parallel_threshold).
+  [[nodiscard]] bool threaded() const;
+
   /// The thread count chooser of params.adapt_threads.
   [[nodiscard]] const ThreadGovernor& governor() const { return governor_; }
 
@@ -159,8 +162,6 @@ class System {
   /// What mark_boundary_discs() depends on, in short (the sizes of the wall contacts and chains):
   /// a change without a rebuild (walls or membranes edited) marks them again.
   [[nodiscard]] std::size_t boundary_signature() const;
-  /// Whether compute_forces/integrate/step thread this system.
-  [[nodiscard]] bool threaded() const;
   /// The threads of this cycle's parallel regions.
   [[nodiscard]] int team();
   /// The contact pass of thread t of nt (a static block of each pair class).
