@@ -673,6 +673,58 @@ TEST(ContactsList, HistoryMergeAndGather) {
   }
 }
 
+TEST(ContactsList, RebuildsWriteOverTheirOwnBuffersWhileThePairCountGrowsALittle) {
+  // A rebuild sizes some twenty arrays by the pair count. An array put in a fresh buffer costs a
+  // page fault at each page it first touches (about 9 us a fault on the Zen 5 VM: a rebuild of
+  // 36.8k pairs 4.5 ms with 432 faults, 0.85 ms with none, docs/performance.md), and a buffer of
+  // exactly the count moves each time the count grows by one. So from the third rebuild on, with
+  // a few more pairs each time, no array moves: the results stay in the buffers they had, and the
+  // keys, the history and the key order take by turns the two buffers of the last two rebuilds;
+  // the history still follows the keys.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Particles p;
+  for (int k = 0; k < 60; ++k) p.add(u(rng), u(rng), 5e-3, 2600.0);
+  std::vector<PairIndex> all;
+  for (std::uint32_t a = 0; a < p.size(); ++a)
+    for (std::uint32_t b = a + 1; b < p.size(); ++b)
+      if (u(rng) < 0.3) all.push_back({a, b});
+  ASSERT_GT(all.size(), 450u);
+  std::shuffle(all.begin(), all.end(), rng);
+  const auto first = [&](std::size_t n) { return std::vector<PairIndex>(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(n)); };
+  ContactList cl;
+  const auto results = [&] {
+    return std::vector<const void*>{cl.i.data(),      cl.j.data(),        cl.fx.data(),         cl.moment.data(),
+                                    cl.torque.data(), cl.result4.data(),  cl.state.data(),      cl.pair_root_m.data(),
+                                    cl.gather_entry.data(), cl.slice_entry.data(), cl.slice_side.data()};
+  };
+  const auto by_turns = [&] {
+    return std::set<const void*>{cl.key.data(),       cl.old_key.data(),     cl.u_s.data(), cl.old_u_s.data(),
+                                 cl.theta_r.data(),   cl.old_theta_r.data(), cl.key_order.data(),
+                                 cl.old_key_order.data()};
+  };
+  cl.rebuild(p, first(400));
+  cl.rebuild(p, first(401));
+  const auto kept = results();
+  const auto turns = by_turns();
+  EXPECT_EQ(turns.size(), 8u);
+  for (const std::size_t n : {403u, 406u, 410u, 420u, 440u}) {  // within an eighth of 401
+    std::map<std::uint64_t, double> written;
+    for (std::size_t c = 0; c < cl.size(); ++c) written[cl.key[c]] = cl.u_s[c] = 1e-6 * static_cast<double>(c + 1);
+    cl.rebuild(p, first(n));
+    ASSERT_EQ(cl.size(), n);
+    EXPECT_EQ(results(), kept) << n << " pairs: an array moved to a new buffer";
+    EXPECT_EQ(by_turns(), turns) << n << " pairs: the keys or the history moved to a new buffer";
+    std::size_t carried = 0;
+    for (std::size_t c = 0; c < cl.size(); ++c) {
+      const auto it = written.find(cl.key[c]);
+      EXPECT_EQ(cl.u_s[c], it == written.end() ? 0.0 : it->second);
+      carried += it != written.end() ? 1 : 0;
+    }
+    EXPECT_GE(carried, 401u);
+  }
+}
+
 TEST(ContactsList, SlicedGatherGivesTheBitsOfTheCsrLoop) {
   // The gather runs on the sliced layout, a SIMD lane per disc; each disc must add its entries in
   // its CSR order, with the side's sign, exactly as the plain loop below does. A squeezed packing

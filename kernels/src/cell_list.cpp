@@ -1,5 +1,6 @@
 #include "mdem/cell_list.hpp"
 
+#include "mdem/aligned.hpp"
 #include "mdem/threading.hpp"
 
 #include <omp.h>
@@ -125,17 +126,25 @@ inline std::size_t test_range(const Particles& p, const std::uint32_t* sorted, s
 }  // namespace
 
 std::vector<PairIndex> candidate_pairs(const Particles& p, const CellList& cl, double skin, int threads) {
+  std::vector<std::vector<PairIndex>> parts;
+  std::vector<PairIndex> all;
+  candidate_pairs(p, cl, skin, threads, parts, all);
+  return all;
+}
+
+void candidate_pairs(const Particles& p, const CellList& cl, double skin, int threads,
+                     std::vector<std::vector<PairIndex>>& parts, std::vector<PairIndex>& all) {
   const int ncell = cl.nx * cl.ny;
   if (!cl.scan.empty() && cl.scan.size() != static_cast<std::size_t>(ncell))
     throw std::logic_error("cell list: the scan order does not list every cell");
   const int nthreads = static_cast<std::ptrdiff_t>(p.size()) > parallel_threshold
                            ? (threads > 0 ? threads : omp_get_max_threads())
                            : 1;
-  std::vector<std::vector<PairIndex>> parts(static_cast<std::size_t>(nthreads));
+  parts.resize(static_cast<std::size_t>(nthreads));
 #pragma omp parallel num_threads(nthreads)
   {
     auto& out = parts[static_cast<std::size_t>(omp_get_thread_num())];
-    out.resize(static_cast<std::size_t>(3 * p.size() / static_cast<std::size_t>(nthreads) + 16));
+    fit(out, static_cast<std::size_t>(3 * p.size() / static_cast<std::size_t>(nthreads) + 16));
     std::size_t n = 0;
     const std::uint32_t* sorted = cl.sorted.data();
     // static schedule: thread t gets a contiguous block of cells, so the concatenation below is
@@ -171,12 +180,11 @@ std::vector<PairIndex> candidate_pairs(const Particles& p, const CellList& cl, d
     }
     out.resize(n);
   }
-  std::vector<PairIndex> all;
   std::size_t total = 0;
-  for (const auto& v : parts) total += v.size();
-  all.reserve(total);
-  for (const auto& v : parts) all.insert(all.end(), v.begin(), v.end());
-  return all;
+  for (std::size_t t = 0; t < static_cast<std::size_t>(nthreads); ++t) total += parts[t].size();
+  fit(all, total);
+  auto to = all.begin();
+  for (std::size_t t = 0; t < static_cast<std::size_t>(nthreads); ++t) to = std::copy(parts[t].begin(), parts[t].end(), to);
 }
 
 std::vector<PairIndex> candidate_pairs_brute_force(const Particles& p, double skin) {

@@ -466,7 +466,7 @@ void sort_by_key(const aligned_vector<std::uint64_t>& key, std::vector<std::uint
   std::vector<std::uint32_t> start(n ? std::size_t{max_lo} + 2 : 1, 0);
   for (const std::uint64_t k : key) ++start[(k >> 32) + 1];
   for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
-  order.resize(n);
+  fit(order, n);
   std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
   for (std::size_t c = 0; c < n; ++c) order[fill[key[c] >> 32]++] = static_cast<std::uint32_t>(c);
   for (std::size_t b = 0; b + 1 < start.size(); ++b)
@@ -492,11 +492,12 @@ bool is_key_order(const aligned_vector<std::uint64_t>& key, const std::vector<st
 
 void ContactList::rebuild(const Particles& p, const std::vector<PairIndex>& pairs, const PairClasses& classes) {
   // the old pairs in key order (key_order is kept by rebuild_gather; the keys have not changed
-  // since, only the history has)
-  const aligned_vector<std::uint64_t> old_key = std::move(key);
-  const aligned_vector<double> old_us = std::move(u_s), old_tr = std::move(theta_r);
-  std::vector<std::uint32_t> old_order = std::move(key_order);
-  if (!is_key_order(old_key, old_order)) sort_by_key(old_key, old_order);  // keys set directly
+  // since, only the history has), swapped into the old_ arrays, whose buffers the new pairs take
+  old_key.swap(key);
+  old_u_s.swap(u_s);
+  old_theta_r.swap(theta_r);
+  old_key_order.swap(key_order);
+  if (!is_key_order(old_key, old_key_order)) sort_by_key(old_key, old_key_order);  // keys set directly
 
   // new pairs: specimen class first, then boundary class, each in candidate order
   std::size_t n_spec = 0, n = 0;
@@ -507,9 +508,9 @@ void ContactList::rebuild(const Particles& p, const std::vector<PairIndex>& pair
     n += cls[q] != PairClass::excluded ? 1 : 0;
   }
   n_specimen = n_spec;
-  i.resize(n);
-  j.resize(n);
-  key.resize(n);
+  fit(i, n);
+  fit(j, n);
+  fit(key, n);
   std::size_t next_spec = 0, next_bound = n_spec;
   for (std::size_t q = 0; q < pairs.size(); ++q) {
     if (cls[q] == PairClass::excluded) continue;
@@ -518,17 +519,17 @@ void ContactList::rebuild(const Particles& p, const std::vector<PairIndex>& pair
     j[c] = pairs[q].j;
     key[c] = contact_key(p.id[pairs[q].i], p.id[pairs[q].j]);
   }
-  u_s.assign(n, 0.0);
-  theta_r.assign(n, 0.0);
+  refill(u_s, n, 0.0);
+  refill(theta_r, n, 0.0);
 
   // merge: one pass over both key-sorted sequences
   sort_by_key(key, key_order);
   std::size_t a = 0;
   for (const std::uint32_t c : key_order) {
-    while (a < old_order.size() && old_key[old_order[a]] < key[c]) ++a;
-    if (a < old_order.size() && old_key[old_order[a]] == key[c]) {
-      u_s[c] = old_us[old_order[a]];
-      theta_r[c] = old_tr[old_order[a]];
+    while (a < old_key_order.size() && old_key[old_key_order[a]] < key[c]) ++a;
+    if (a < old_key_order.size() && old_key[old_key_order[a]] == key[c]) {
+      u_s[c] = old_u_s[old_key_order[a]];
+      theta_r[c] = old_theta_r[old_key_order[a]];
     }
   }
 
@@ -544,11 +545,11 @@ void ContactList::gather_in_key_order(const Particles& p) {
   const std::size_t n = size();
   // a record's place (4 c) and the zero record's (4 n) are 32-bit slice entries
   if (n >= (std::size_t{1} << 30)) throw std::length_error("ContactList: more than 2^30 contacts");
-  for (auto* v : {&fx, &fy, &fn, &ft, &moment}) v->assign(n, 0.0);
-  torque.assign(2 * n, 0.0);
-  result4.assign(4 * n + 4, 0.0);  // and the zero record the gather's padded slots read
-  state.assign(n, 0);
-  for (auto* v : {&pair_r_i, &pair_r_j, &pair_r_eff, &pair_root_m}) v->resize(n);
+  for (auto* v : {&fx, &fy, &fn, &ft, &moment}) refill(*v, n, 0.0);
+  refill(torque, 2 * n, 0.0);
+  refill(result4, 4 * n + 4, 0.0);  // and the zero record the gather's padded slots read
+  refill(state, n, std::uint8_t{0});
+  for (auto* v : {&pair_r_i, &pair_r_j, &pair_r_eff, &pair_root_m}) fit(*v, n);
   update_pair_constants(p, 0, n);
 
   // gather: per disc, its contacts ordered by partner id. Walking the contacts in key order
@@ -556,20 +557,20 @@ void ContactList::gather_in_key_order(const Particles& p) {
   // in increasing order), then its entries as i (partners of higher id, in increasing order)
   // leaves each disc's entries sorted without a sort.
   const std::size_t np = p.size();
-  gather_start.assign(np + 1, 0);
+  refill(gather_start, np + 1, 0u);
   for (std::size_t c = 0; c < n; ++c) {
     ++gather_start[i[c] + 1];
     ++gather_start[j[c] + 1];
   }
   for (std::size_t k = 0; k < np; ++k) gather_start[k + 1] += gather_start[k];
-  gather_entry.resize(2 * n);
+  fit(gather_entry, 2 * n);
   std::vector<std::uint32_t> fill(gather_start.begin(), gather_start.end() - 1);
   for (const std::uint32_t c : key_order) gather_entry[fill[j[c]]++] = (c << 1) | 1u;
   for (const std::uint32_t c : key_order) gather_entry[fill[i[c]]++] = c << 1;
 
   // the slices: each as wide as its disc of most entries
   const std::size_t ns = (np + gather_lanes - 1) / gather_lanes;
-  slice_start.assign(ns + 1, 0);
+  refill(slice_start, ns + 1, 0u);
   for (std::size_t sl = 0; sl < ns; ++sl) {
     std::uint32_t width = 0;
     for (std::size_t k = gather_lanes * sl; k < std::min(np, gather_lanes * (sl + 1)); ++k)
@@ -577,8 +578,8 @@ void ContactList::gather_in_key_order(const Particles& p) {
     slice_start[sl + 1] = slice_start[sl] + gather_lanes * width;
   }
   const auto zero_record = static_cast<std::uint32_t>(4 * n);
-  slice_entry.resize(slice_start[ns]);
-  slice_side.resize(slice_start[ns] / gather_lanes);
+  fit(slice_entry, slice_start[ns]);
+  fit(slice_side, slice_start[ns] / gather_lanes);
   std::uint32_t* out = slice_entry.data();  // slot by slot, written in order
   std::uint8_t* side = slice_side.data();
   for (std::size_t sl = 0; sl < ns; ++sl)
@@ -600,7 +601,7 @@ void ContactList::update_pair_constants(const Particles& p, std::size_t begin, s
 }
 
 void ContactList::copy_results_for_gather() {
-  result4.assign(4 * size() + 4, 0.0);
+  refill(result4, 4 * size() + 4, 0.0);
   for (std::size_t c = 0; c < size(); ++c) {
     result4[4 * c] = fx[c];
     result4[4 * c + 1] = fy[c];

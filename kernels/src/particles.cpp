@@ -33,31 +33,27 @@ std::uint32_t Particles::add(double x0, double y0, double r, double density, Gro
 }
 
 namespace {
+// v reordered through `out`, which then holds v's old buffer: the next array of the same type
+// reuses it, so a permute allocates one buffer of each type, not one for each of sixteen arrays
 template <class V>
-void apply_order(V& v, std::span<const std::uint32_t> order) {
-  V out(v.size());
+void apply_order(V& v, std::span<const std::uint32_t> order, V& out) {
+  fit(out, v.size());
   for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
   v.swap(out);
 }
 }  // namespace
 
 void Particles::permute(std::span<const std::uint32_t> order) {
-  apply_order(x, order);
-  apply_order(y, order);
-  apply_order(vx, order);
-  apply_order(vy, order);
-  apply_order(omega, order);
-  apply_order(theta, order);
-  apply_order(fx, order);
-  apply_order(fy, order);
-  apply_order(torque, order);
-  apply_order(radius, order);
-  apply_order(inv_mass, order);
-  apply_order(inv_inertia, order);
-  apply_order(id, order);
-  apply_order(group, order);
-  apply_order(chain, order);
-  apply_order(tracer, order);
+  aligned_vector<double> d;
+  for (auto* v : {&x, &y, &vx, &vy, &omega, &theta, &fx, &fy, &torque, &radius, &inv_mass, &inv_inertia})
+    apply_order(*v, order, d);
+  aligned_vector<std::uint8_t> b;
+  apply_order(group, order, b);
+  apply_order(tracer, order, b);
+  aligned_vector<std::uint32_t> u;
+  apply_order(id, order, u);
+  aligned_vector<std::int32_t> c;
+  apply_order(chain, order, c);
   for (std::size_t k = 0; k < id.size(); ++k) index_of[id[k]] = static_cast<std::uint32_t>(k);
 }
 

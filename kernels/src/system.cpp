@@ -42,13 +42,14 @@ constexpr std::size_t disc_block = slices_per_block * ContactList::gather_lanes;
 
 // Sorts `pairs` by key[q] (each < buckets), keeping the order of pairs of equal keys (a counting
 // sort: the rebuild's two orders of the pairs, by disc i and by layout group).
-void stable_counting_sort(std::vector<PairIndex>& pairs, const std::vector<std::uint32_t>& key, std::size_t buckets) {
+void stable_counting_sort(std::vector<PairIndex>& pairs, const std::vector<std::uint32_t>& key, std::size_t buckets,
+                          std::vector<PairIndex>& sorted) {
   std::vector<std::size_t> at(buckets + 1, 0);
   for (const std::uint32_t k : key) ++at[k + 1];
   for (std::size_t b = 1; b < at.size(); ++b) at[b] += at[b - 1];
-  std::vector<PairIndex> sorted(pairs.size());
+  fit(sorted, pairs.size());
   for (std::size_t q = 0; q < pairs.size(); ++q) sorted[at[key[q]]++] = pairs[q];
-  pairs.swap(sorted);
+  pairs.swap(sorted);  // sorted keeps the other buffer for the next sort
 }
 }  // namespace
 
@@ -60,7 +61,7 @@ void System::rebuild() {
   const double cell = 2.0 * r_max + params.skin;
   cells_.build(p, cell);
   wall_contacts.rebuild(p, walls, params.skin);
-  std::vector<PairIndex> pairs;
+  std::vector<PairIndex>& pairs = pairs_;
   if (params.reorder) {
     // discs sorted along a Z-order (Morton) curve of their cells: neighbours in space are close in
     // memory in both directions; then laid out in parts, one or more a thread (thread_layout).
@@ -70,7 +71,7 @@ void System::rebuild() {
     // depend on the order.
     const std::vector<std::uint32_t> curve = z_order_cells(cells_.nx, cells_.ny);
     cells_.scan = curve;
-    pairs = candidate_pairs(p, cells_, params.skin, team());
+    candidate_pairs(p, cells_, params.skin, team(), pairs_of_thread_, pairs);
     mark_held();  // the discs the wall contacts just found, and the membranes'
     const std::vector<std::uint32_t> order = thread_layout(discs_in_cell_order(cells_, curve), pairs);
     p.permute(order);  // cells_ now lists the old indices: it is built afresh at every rebuild
@@ -84,18 +85,19 @@ void System::rebuild() {
     // AVX2) it finds all open. In each group by disc i (two counting sorts, by i, then stably
     // by group), so that a block's discs i lie within a vector's width of each other: the fast
     // pass then loads them as one vector and permutes it, in place of a gather.
-    std::vector<std::uint32_t> key(pairs.size());
+    std::vector<std::uint32_t>& key = pair_key_;
+    fit(key, pairs.size());
     for (std::size_t q = 0; q < pairs.size(); ++q) key[q] = pairs[q].i;
-    stable_counting_sort(pairs, key, p.size());
+    stable_counting_sort(pairs, key, p.size(), pairs_sorted_);
     for (std::size_t q = 0; q < pairs.size(); ++q) {
       const std::uint32_t a = pairs[q].i, b = pairs[q].j, pa = part_of(a), pb = part_of(b);
       const double dx = p.x[b] - p.x[a], dy = p.y[b] - p.y[a], reach = p.radius[a] + p.radius[b];
       const bool open = dx * dx + dy * dy >= reach * reach;
       key[q] = 4 * owner_part(pa, pb) + (pa == pb ? 2 : 0) + (open ? 1 : 0);
     }
-    stable_counting_sort(pairs, key, 4 * layout_parts);
+    stable_counting_sort(pairs, key, 4 * layout_parts, pairs_sorted_);
   } else {
-    pairs = candidate_pairs(p, cells_, params.skin, team());
+    candidate_pairs(p, cells_, params.skin, team(), pairs_of_thread_, pairs);
   }
   contacts.rebuild(p, pairs, params.pairs);
   x_build_.assign(p.x.begin(), p.x.end());

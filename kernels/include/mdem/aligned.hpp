@@ -43,6 +43,27 @@ struct AlignedAllocator {
 template <class T>
 using aligned_vector = std::vector<T, AlignedAllocator<T>>;
 
+/// v sized n (fit: the elements it had kept, the new ones value-initialised; refill: every one
+/// `value`) in the buffer it has whenever that holds n, and a buffer too small replaced by one of
+/// n + n / 8: the arrays a rebuild sizes by the pair count then keep their pages from one rebuild
+/// to the next, where a buffer of exactly n (what std::vector::assign allocates) moves to fresh
+/// pages each time the count grows by one. A fresh page costs a fault at its first touch: about
+/// 9 us on the Zen 5 VM (a contact-list rebuild of 36.8k pairs took 0.85 ms with no fault and
+/// 4.5 ms with 432, docs/performance.md).
+template <class V>
+void fit(V& v, std::size_t n) {
+  if (v.capacity() < n) v.reserve(n + n / 8);
+  v.resize(n);
+}
+template <class V>
+void refill(V& v, std::size_t n, const typename V::value_type& value) {
+  if (v.capacity() < n) {
+    v.clear();  // nothing to copy into the new buffer
+    v.reserve(n + n / 8);
+  }
+  v.assign(n, value);
+}
+
 /// The bytes the arrays hold (their capacities), for the memory a system takes.
 template <class... V>
 std::size_t bytes_held(const V&... arrays) {

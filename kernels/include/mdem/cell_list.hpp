@@ -43,6 +43,11 @@ struct PairIndex {
 /// threads: 0 for omp_get_max_threads().
 std::vector<PairIndex> candidate_pairs(const Particles& p, const CellList& cells, double skin, int threads = 0);
 
+/// The same into `out`, with each thread's list in `parts`: buffers a caller keeps from one call
+/// to the next, so that a rebuild writes over the pages the last one touched (see fit()).
+void candidate_pairs(const Particles& p, const CellList& cells, double skin, int threads,
+                     std::vector<std::vector<PairIndex>>& parts, std::vector<PairIndex>& out);
+
 /// The same set by an O(N^2) search, for tests.
 std::vector<PairIndex> candidate_pairs_brute_force(const Particles& p, double skin);
 

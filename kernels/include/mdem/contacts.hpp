@@ -108,6 +108,11 @@ struct ContactList {
   // the contacts in increasing key order (kept from one rebuild to the next: the history merge
   // walks it)
   std::vector<std::uint32_t> key_order;
+  // the pairs' keys, history and key order before the last rebuild, which merged them: kept, so
+  // that the next rebuild swaps them in and writes over their pages (see fit())
+  aligned_vector<std::uint64_t> old_key;
+  aligned_vector<double> old_u_s, old_theta_r;
+  std::vector<std::uint32_t> old_key_order;
 
   [[nodiscard]] std::size_t size() const { return i.size(); }
   /// The torques of contact c on its two discs (N m).
@@ -145,7 +150,7 @@ struct ContactList {
   [[nodiscard]] std::size_t bytes() const {
     return bytes_held(i, j, key, u_s, theta_r, fx, fy, fn, ft, moment, torque, state, result4, pair_r_i, pair_r_j,
                       pair_r_eff, pair_root_m, gather_start, gather_entry, slice_start, slice_entry, slice_side,
-                      key_order);
+                      key_order, old_key, old_u_s, old_theta_r, old_key_order);
   }
 
   /// Number of touching contacts (specimen and boundary) after the last force pass.

@@ -207,6 +207,11 @@ class System {
   int last_team_ = 0;  // team() the cycle before (the governor's idle threads are parked on 1)
   double forces_seconds_ = -1.0;  // s, the last compute_forces() (< 0: it rebuilt, or none since integrate())
   CellList cells_;
+  // the rebuild's lists of candidate pairs (the pairs, each thread's, the counting sorts' other
+  // buffer, their keys): kept from one rebuild to the next, which writes over their pages (fit())
+  std::vector<PairIndex> pairs_, pairs_sorted_;
+  std::vector<std::vector<PairIndex>> pairs_of_thread_;
+  std::vector<std::uint32_t> pair_key_;
   aligned_vector<double> x_build_, y_build_;
   std::vector<double> wall_x_build_, wall_y_build_;
   std::vector<double> end_load_;  // per wall, from the last force pass
