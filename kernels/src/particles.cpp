@@ -34,10 +34,11 @@ std::uint32_t Particles::add(double x0, double y0, double r, double density, Gro
 
 namespace {
 // v reordered through `out`, which then holds v's old buffer: the next array of the same type
-// reuses it, so a permute allocates one buffer of each type, not one for each of sixteen arrays
+// (of the same size) reuses it, so a permute allocates one buffer of each type, not one for each
+// of sixteen arrays
 template <class V>
 void apply_order(V& v, std::span<const std::uint32_t> order, V& out) {
-  fit(out, v.size());
+  out.resize(v.size());
   for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
   v.swap(out);
 }
