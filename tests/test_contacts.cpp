@@ -691,7 +691,9 @@ TEST(ContactsList, RebuildsWriteOverTheirOwnBuffersWhileThePairCountGrowsALittle
       if (u(rng) < 0.3) all.push_back({a, b});
   ASSERT_GT(all.size(), 450u);
   std::shuffle(all.begin(), all.end(), rng);
-  const auto first = [&](std::size_t n) { return std::vector<PairIndex>(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(n)); };
+  const auto first = [&](std::size_t n) {
+    return std::vector<PairIndex>(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(n));
+  };
   ContactList cl;
   const auto results = [&] {
     return std::vector<const void*>{cl.i.data(),      cl.j.data(),        cl.fx.data(),         cl.moment.data(),

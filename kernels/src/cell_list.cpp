@@ -9,6 +9,7 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <stdexcept>
 
 namespace mdem {
@@ -180,11 +181,13 @@ void candidate_pairs(const Particles& p, const CellList& cl, double skin, int th
     }
     out.resize(n);
   }
+  // this call's lists only: parts keeps the lists of more threads than it used, for a later call
+  const std::span<const std::vector<PairIndex>> used(parts.data(), static_cast<std::size_t>(nthreads));
   std::size_t total = 0;
-  for (std::size_t t = 0; t < static_cast<std::size_t>(nthreads); ++t) total += parts[t].size();
+  for (const auto& v : used) total += v.size();
   fit(all, total);
   auto to = all.begin();
-  for (std::size_t t = 0; t < static_cast<std::size_t>(nthreads); ++t) to = std::copy(parts[t].begin(), parts[t].end(), to);
+  for (const auto& v : used) to = std::copy(v.begin(), v.end(), to);
 }
 
 std::vector<PairIndex> candidate_pairs_brute_force(const Particles& p, double skin) {
