@@ -57,13 +57,15 @@ endif()
 # paper's plan and the paper on the small scene, byte-identity with mdem run (test_studies.py,
 # about 70 s); the Slurm profile through stand-ins for sbatch, sacct and scancel
 # (test_slurm_profile.py, about 50 s). Skipped when snakemake is not installed (scripts/setup.sh installs it); not in the
-# sanitizer build (the resume paths they drive are test_app_resume's there).
+# sanitizer build (the resume paths they drive are test_app_resume's there). Both run Snakemake in the source tree, whose
+# .snakemake folder (locks, job metadata, logs) every Snakemake run there shares: never at once (`ctest -j2` once failed
+# slurm_profile beside studies, before any job was submitted).
 if(MDEM_WITH_VTK AND NOT MDEM_SANITIZE)
   foreach(t studies slurm_profile)
     add_test(NAME workflow.${t}
              COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/workflow/test_${t}.py $<TARGET_FILE:mdem>)
     set_tests_properties(workflow.${t} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
-                         ENVIRONMENT "OMP_WAIT_POLICY=passive")
+                         ENVIRONMENT "OMP_WAIT_POLICY=passive" RESOURCE_LOCK snakemake_in_source_tree)
   endforeach()
 endif()
 

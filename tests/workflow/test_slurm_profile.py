@@ -80,6 +80,11 @@ def main():
             failures.append(what)
 
     check(p.returncode == 0, "snakemake --profile workflow/profiles/slurm sweep: exit %d" % p.returncode)
+    if not os.path.exists(os.path.join(fake, "sbatch.log")):  # nothing submitted: say why, not a traceback
+        check(False, "snakemake submitted no job")
+        print(p.stdout[-3000:] + p.stderr[-3000:])
+        print("left for inspection: " + tmp)
+        return 1
     with open(os.path.join(fake, "sbatch.log")) as f:
         subs = [line.split() for line in f]
     rules = sorted(re.search(r"--job-name=mdem-(\w+)", " ".join(s)).group(1) for s in subs)
