@@ -79,11 +79,14 @@ def main():
         if not ok:
             failures.append(what)
 
+    def explain():
+        print(p.stdout[-3000:] + p.stderr[-3000:])
+        print("left for inspection: " + tmp)
+
     check(p.returncode == 0, "snakemake --profile workflow/profiles/slurm sweep: exit %d" % p.returncode)
     if not os.path.exists(os.path.join(fake, "sbatch.log")):  # nothing submitted: say why, not a traceback
         check(False, "snakemake submitted no job")
-        print(p.stdout[-3000:] + p.stderr[-3000:])
-        print("left for inspection: " + tmp)
+        explain()
         return 1
     with open(os.path.join(fake, "sbatch.log")) as f:
         subs = [line.split() for line in f]
@@ -110,8 +113,7 @@ def main():
     logs = glob.glob(os.path.join(runs, "sweeps", "slurm", "*.log.slurm"))
     check(len(logs) == 4, "Slurm's output beside each job's log (%d *.log.slurm)" % len(logs))
     if failures:
-        print(p.stdout[-3000:] + p.stderr[-3000:])
-        print("left for inspection: " + tmp)
+        explain()
     else:
         print("the job script of a run:\n" + next(t for t in texts if "run_mdem" in t or "rule run" in t
                                                    or "allowed-rules 'run'" in t))
