@@ -91,10 +91,10 @@ Link link_between(const Particles& p, std::uint32_t a, std::uint32_t b, double r
   const double dx = p.x[b] - p.x[a], dy = p.y[b] - p.y[a];
   const double len = std::sqrt(dx * dx + dy * dy);
   const double ux = dx / len, uy = dy / len;
+  if (tension_only && len <= rest) return {ux, uy, 0.0};  // slack (in a biaxial test, most links most cycles)
   const double rate = (p.vx[b] - p.vx[a]) * ux + (p.vy[b] - p.vy[a]) * uy;  // m/s, lengthening
   const double ma = 1.0 / p.inv_mass[a], mb = 1.0 / p.inv_mass[b];
   const double c = 2.0 * zeta * std::sqrt(ma * mb / (ma + mb) * k_link);
-  if (tension_only && len <= rest) return {ux, uy, 0.0};  // slack
   return {ux, uy, k_link * (len - rest) + c * rate};
 }
 }  // namespace
