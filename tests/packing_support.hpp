@@ -170,8 +170,9 @@ inline bool same_bits(double a, double b) {
 }
 
 /// "" if every disc (by id) of a and b has the same bits in x, y, vx, vy, omega, theta, fx, fy and
-/// torque, else the first difference with both values.
-inline std::string first_disc_difference(const System& a, const System& b) {
+/// torque (with `forces` false, the first six: System::step() does not store most discs' forces),
+/// else the first difference with both values.
+inline std::string first_disc_difference(const System& a, const System& b, bool forces = true) {
   const Particles &pa = a.particles, &pb = b.particles;
   if (pa.size() != pb.size()) return "sizes differ";
   for (std::uint32_t id = 0; id < pa.size(); ++id) {
@@ -180,7 +181,7 @@ inline std::string first_disc_difference(const System& a, const System& b) {
                           pa.theta[ka], pa.fx[ka], pa.fy[ka], pa.torque[ka]};
     const double vb[9] = {pb.x[kb], pb.y[kb], pb.vx[kb], pb.vy[kb], pb.omega[kb],
                           pb.theta[kb], pb.fx[kb], pb.fy[kb], pb.torque[kb]};
-    for (int f = 0; f < 9; ++f)
+    for (int f = 0; f < (forces ? 9 : 6); ++f)
       if (!same_bits(va[f], vb[f])) {
         std::ostringstream why;
         why << "disc " << id << " field " << f << ": " << va[f] << " vs " << vb[f] << " (diff " << va[f] - vb[f] << ")";

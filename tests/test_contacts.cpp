@@ -365,6 +365,7 @@ TEST(ContactsKernels, BlocksOfOpenContactsSkippedGiveTheLawsBits) {
 
   System all = s, forces = s;
   all.compute_forces();
+  all.integrate();
   forces.step();
   ASSERT_EQ(forces.rebuilds, s.rebuilds);
   const ContactList &a = all.contacts, &f = forces.contacts;
@@ -373,10 +374,11 @@ TEST(ContactsKernels, BlocksOfOpenContactsSkippedGiveTheLawsBits) {
     ASSERT_TRUE(same_bits(a.u_s[c], f.u_s[c]) && same_bits(a.theta_r[c], f.theta_r[c])) << "contact " << c;
     for (std::size_t q = 0; q < 4; ++q) ASSERT_EQ(a.result4[4 * c + q], f.result4[4 * c + q]) << "contact " << c;
   }
+  // the discs' sums, through the step they take (step() moves most discs without storing them)
   const Particles &pa = all.particles, &pf = forces.particles;
   for (std::size_t k = 0; k < pa.size(); ++k)
-    ASSERT_TRUE(same_bits(pa.fx[k], pf.fx[k]) && same_bits(pa.fy[k], pf.fy[k]) &&
-                same_bits(pa.torque[k], pf.torque[k]))
+    ASSERT_TRUE(same_bits(pa.vx[k], pf.vx[k]) && same_bits(pa.vy[k], pf.vy[k]) &&
+                same_bits(pa.omega[k], pf.omega[k]) && same_bits(pa.x[k], pf.x[k]))
         << "disc " << pa.id[k];
   std::printf("%zu of %zu blocks of eight contacts all open, %zu springs set in them\n", open_blocks,
               a.size() / 8, loaded);
@@ -784,6 +786,69 @@ TEST(ContactsList, SlicedGatherGivesTheBitsOfTheCsrLoop) {
       }
   EXPECT_EQ(listed, entries);
   EXPECT_GE(widest, 5u);
+}
+
+TEST(ContactsList, TheDiscPassStepsEachDiscUnderTheSumsTheGatherWouldStore) {
+  // gather_and_step_block() keeps each vector of sums in registers and steps its discs at once:
+  // the bits of gather_forces_block() then leapfrog_block(), on every SIMD target, with and
+  // without local damping, with discs held (neither gathered nor moved), with the neighbour
+  // check's distance, and with a short last vector (37 x 23 = 851 discs: 3 past the last 8 or 4).
+  BoxSpec spec;
+  spec.nx = 37;
+  spec.ny = 23;
+  spec.chain_row = 5;
+  spec.side_walls = false;
+  spec.lid_speed = 0.5;
+  spec.seed = 12;
+  System s = make_box(spec);
+  for (int n = 0; n < 300; ++n) s.step();
+  s.compute_forces();
+  const ContactList& cl = s.contacts;
+  const std::size_t n = s.particles.size(), slices = cl.slices();
+  ASSERT_EQ(n % 4, 3u);
+  std::vector<std::uint8_t> hold(n, 0);
+  std::vector<double> x_ref(n), y_ref(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    hold[k] = (k % 7 == 3 || k + 2 == n) ? 1 : 0;  // a held disc in the short last vector too
+    x_ref[k] = s.particles.x[k] - 1e-5 * static_cast<double>(k % 11);
+    y_ref[k] = s.particles.y[k] + 2e-6 * static_cast<double>(k % 5);
+  }
+  std::size_t compared = 0;
+  for (const std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
+    hwy::SetSupportedTargetsForTest(target);
+    for (const double damping : {0.0, 0.3}) {
+      for (const bool held : {false, true}) {
+        const LeapfrogScope scope{held ? hold.data() : nullptr, x_ref.data(), y_ref.data()};
+        Particles split = s.particles, fused = s.particles;
+        // one block of slices, then the rest: the disc pass runs block by block
+        const std::size_t cut = slices / 3;
+        double d2_split = 0.0, d2_fused = 0.0;
+        for (const auto& [s0, s1] : {std::pair{std::size_t{0}, cut}, std::pair{cut, slices}}) {
+          gather_forces_block(split, cl, s0, s1, scope.hold);
+          const std::size_t k0 = ContactList::gather_lanes * s0, k1 = std::min(n, ContactList::gather_lanes * s1);
+          d2_split = std::max(d2_split, leapfrog_block(split, s.params.dt, damping, k0, k1, scope));
+          d2_fused = std::max(d2_fused, gather_and_step_block(fused, cl, s0, s1, s.params.dt, damping, scope));
+        }
+        EXPECT_GT(d2_split, 0.0);
+        EXPECT_TRUE(same_bits(d2_split, d2_fused)) << hwy::TargetName(target) << ": " << d2_split << " vs " << d2_fused;
+        std::size_t moved = 0;
+        for (std::size_t k = 0; k < n; ++k) {
+          const double a[6] = {split.x[k], split.y[k], split.vx[k], split.vy[k], split.omega[k], split.theta[k]};
+          const double b[6] = {fused.x[k], fused.y[k], fused.vx[k], fused.vy[k], fused.omega[k], fused.theta[k]};
+          for (int f = 0; f < 6; ++f)
+            ASSERT_TRUE(same_bits(a[f], b[f])) << hwy::TargetName(target) << ", damping " << damping << ", held "
+                                               << held << ": disc " << k << " field " << f;
+          moved += split.x[k] != s.particles.x[k] ? 1 : 0;
+          // the fused pass leaves the discs' force arrays as they were
+          ASSERT_TRUE(same_bits(fused.fx[k], s.particles.fx[k]) && same_bits(fused.torque[k], s.particles.torque[k]));
+        }
+        EXPECT_EQ(moved, held ? n - static_cast<std::size_t>(std::count(hold.begin(), hold.end(), 1)) : n);
+        ++compared;
+      }
+    }
+  }
+  hwy::SetSupportedTargetsForTest(0);  // back to every target the CPU supports
+  EXPECT_GE(compared, 8u);
 }
 
 TEST(ContactsList, PairForcesMatchTheLawPerContact) {

@@ -23,9 +23,11 @@ using test::same_bits;
 using test::Threads;
 
 /// "" if every disc (by id) and every wall is bit for bit the same in a and b, else the first
-/// difference.
-std::string first_disc_or_wall_difference(const System& a, const System& b) {
-  if (std::string d = test::first_disc_difference(a, b); !d.empty()) return d;
+/// difference. With `forces` false, the discs' motion only: System::step() does not store the
+/// forces of the discs it moves straight from the gather (a difference in them would show in
+/// their velocities the same cycle).
+std::string first_disc_or_wall_difference(const System& a, const System& b, bool forces = true) {
+  if (std::string d = test::first_disc_difference(a, b, forces); !d.empty()) return d;
   for (std::size_t w = 0; w < a.walls.size(); ++w)
     if (!same_bits(a.walls[w].wall.py, b.walls[w].wall.py) || !same_bits(a.wall_load(w), b.wall_load(w)))
       return "wall " + std::to_string(w);
@@ -62,7 +64,7 @@ TEST(SystemCycle, StepGivesTheBitsOfComputeForcesThenIntegrate) {
         split.compute_forces();
         split.integrate();
         if (n % 100 == 99) {
-          const std::string diff = first_disc_or_wall_difference(fused, split);
+          const std::string diff = first_disc_or_wall_difference(fused, split, false);
           ASSERT_TRUE(diff.empty()) << "chain row " << chain_row << ", " << threads << " threads, cycle " << n + 1
                                     << ": " << diff;
         }
@@ -94,7 +96,7 @@ TEST(SystemCycle, StepWithAControlGivesTheBitsOfAControlBetweenTheTwoHalves) {
       split.integrate();
       slowest = std::max(slowest, fused.walls[1].wall.vy);
     }
-    const std::string diff = first_disc_or_wall_difference(fused, split);
+    const std::string diff = first_disc_or_wall_difference(fused, split, false);
     EXPECT_TRUE(diff.empty()) << threads << " threads: " << diff;
     EXPECT_TRUE(same_bits(fused.walls[1].wall.vy, split.walls[1].wall.vy));
     EXPECT_GT(slowest, -0.5) << "the load slowed the lid: the control saw it";

@@ -10,6 +10,7 @@
 #include <hwy/highway.h>
 
 #include "src/contact_law-inl.hpp"
+#include "src/leapfrog-inl.hpp"
 
 #include "mdem/contacts.hpp"
 
@@ -300,17 +301,85 @@ HWY_INLINE EntryForces<D> load_entries(D d, const double* r4, const std::uint32_
           hn::IfThenElse(side, hn::GatherIndex(d, r4 + 3, q), hn::GatherIndex(d, r4 + 2, q))};
 }
 
+/// The gather's sums into the discs' arrays fx, fy, torque: a full vector stored, a vector that
+/// runs past the last disc or holds discs `hold` names stored lane by lane (not those discs).
+struct StoreSums {
+  const std::uint8_t* hold;
+  template <class D>
+  HWY_INLINE void operator()(D d, Particles& p, std::size_t k0, const leapfrog_detail::LaneForces<D>& f) const {
+    const std::size_t lanes = hn::Lanes(d), np = p.size();
+    if (k0 + lanes <= np && !hold) {
+      hn::StoreU(f.fx, d, p.fx.data() + k0);
+      hn::StoreU(f.fy, d, p.fy.data() + k0);
+      hn::StoreU(f.torque, d, p.torque.data() + k0);
+      return;
+    }
+    Mask<D> in = hn::FirstN(d, np - k0);
+    if (hold) {  // not the discs held (another thread gathers them)
+      const hn::Rebind<std::uint8_t, D> du8;
+      const hn::Rebind<std::uint32_t, D> du32;
+      const hn::Rebind<std::uint64_t, D> du64;
+      // a slice's last vector may run past the last disc: read its flags from a copy, not past
+      // the end of the array
+      std::uint8_t tail[ContactList::gather_lanes] = {};
+      const std::uint8_t* flags = hold + k0;
+      if (k0 + lanes > np) {
+        std::memcpy(tail, hold + k0, np - k0);
+        flags = tail;
+      }
+      const auto held = hn::PromoteTo(du64, hn::PromoteTo(du32, hn::LoadU(du8, flags)));
+      in = hn::And(in, hn::RebindMask(d, hn::Eq(held, hn::Zero(du64))));
+    }
+    hn::BlendedStore(f.fx, in, d, p.fx.data() + k0);
+    hn::BlendedStore(f.fy, in, d, p.fy.data() + k0);
+    hn::BlendedStore(f.torque, in, d, p.torque.data() + k0);
+  }
+};
+
+/// The gather's sums not stored but spent at once: the discs' leapfrog step under them (those
+/// not held, leapfrog-inl.hpp), the largest squared distance from the scope's reference places
+/// kept in d2. A vector that runs past the last disc steps lane by lane, as leapfrog_block's tail
+/// does (the same bits).
+template <bool Damped>
+struct StepSums {
+  double dt, gamma;
+  const LeapfrogScope& scope;
+  double d2 = 0.0;
+  template <class D>
+  HWY_INLINE void operator()(D d, Particles& p, std::size_t k0, const leapfrog_detail::LaneForces<D>& f) {
+    const std::size_t lanes = hn::Lanes(d), np = p.size();
+    if (k0 + lanes <= np) {
+      const Vec<D> far = leapfrog_detail::step_lanes<Damped>(d, p, k0, f, hn::Set(d, dt), hn::Set(d, gamma), scope,
+                                                             hn::Zero(d));
+      d2 = std::max(d2, hn::GetLane(hn::MaxOfLanes(d, far)));
+      return;
+    }
+    HWY_ALIGN double fx[ContactList::gather_lanes], fy[ContactList::gather_lanes], tq[ContactList::gather_lanes];
+    hn::Store(f.fx, d, fx);
+    hn::Store(f.fy, d, fy);
+    hn::Store(f.torque, d, tq);
+    const OneLane d1;
+    for (std::size_t k = k0; k < np; ++k) {
+      const leapfrog_detail::LaneForces<OneLane> one{hn::Set(d1, fx[k - k0]), hn::Set(d1, fy[k - k0]),
+                                                     hn::Set(d1, tq[k - k0])};
+      const Vec<OneLane> far = leapfrog_detail::step_lanes<Damped>(d1, p, k, one, hn::Set(d1, dt), hn::Set(d1, gamma),
+                                                                   scope, hn::Zero(d1));
+      d2 = std::max(d2, hn::GetLane(far));
+    }
+  }
+};
+
 /// The gather of slices [s0, s1): per disc the sum of +-(fx, fy) and the torque of its entries,
 /// slot by slot (a lane per disc; a padded slot adds the zero record's +0, which changes no sum:
 /// one that starts at +0 is never -0), so each disc adds its contacts in the order of its CSR
 /// entries: the bits of the scalar loop
 ///   fx = 0; for each entry: fx += (is_j ? 1 : -1) * cl.fx[c]; tq += cl.torque[entry].
 /// The force on disc i is the contact's with its sign bit flipped, what the product by -1 gives.
+/// Each vector of sums goes to `sink` (StoreSums or StepSums).
 /// Prefetch: each slot first asks for the records of the slot prefetch_slots_ahead further on in
 /// slice_entry (a hint, no value changes).
-template <bool Prefetch, class D>
-void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std::size_t s1,
-                   const std::uint8_t* hold) {
+template <bool Prefetch, class D, class Sink>
+void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std::size_t s1, Sink& sink) {
   constexpr std::size_t L = ContactList::gather_lanes;
   constexpr std::size_t prefetch_slots_ahead = 32;  // BM_system_step_scaled at 1M discs: 16 to 64 within 2 %
   const std::size_t lanes = hn::Lanes(d), np = p.size(), entries = cl.slice_entry.size();
@@ -339,45 +408,40 @@ void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std
         fy = hn::Add(fy, hn::Xor(f.fy, flip));
         tq = hn::Add(tq, f.tq);
       }
-      if (k0 + lanes <= np && !hold) {
-        hn::StoreU(fx, d, p.fx.data() + k0);
-        hn::StoreU(fy, d, p.fy.data() + k0);
-        hn::StoreU(tq, d, p.torque.data() + k0);
-      } else {
-        Mask<D> in = hn::FirstN(d, np - k0);
-        if (hold) {  // not the discs held (another thread gathers them)
-          const hn::Rebind<std::uint8_t, D> du8;
-          const hn::Rebind<std::uint32_t, D> du32;
-          const hn::Rebind<std::uint64_t, D> du64;
-          // a slice's last vector may run past the last disc: read its flags from a copy, not
-          // past the end of the array
-          std::uint8_t tail[ContactList::gather_lanes] = {};
-          const std::uint8_t* flags = hold + k0;
-          if (k0 + lanes > np) {
-            std::memcpy(tail, hold + k0, np - k0);
-            flags = tail;
-          }
-          const auto held = hn::PromoteTo(du64, hn::PromoteTo(du32, hn::LoadU(du8, flags)));
-          in = hn::And(in, hn::RebindMask(d, hn::Eq(held, hn::Zero(du64))));
-        }
-        hn::BlendedStore(fx, in, d, p.fx.data() + k0);
-        hn::BlendedStore(fy, in, d, p.fy.data() + k0);
-        hn::BlendedStore(tq, in, d, p.torque.data() + k0);
-      }
+      sink(d, p, k0, leapfrog_detail::LaneForces<D>{fx, fy, tq});
     }
   }
+}
+
+/// gather_slices() on the widest vector of at most gather_lanes doubles.
+template <class Sink>
+void gather_slices_with(Particles& p, const ContactList& cl, std::size_t s0, std::size_t s1, bool prefetch, Sink& sink) {
+  const auto gather = [&](auto d) {
+    if (prefetch) gather_slices<true>(d, p, cl, s0, s1, sink);
+    else gather_slices<false>(d, p, cl, s0, s1, sink);
+  };
+  if constexpr (hn::MaxLanes(hn::ScalableTag<double>()) <= ContactList::gather_lanes) gather(hn::ScalableTag<double>());
+  else gather(hn::CappedTag<double, ContactList::gather_lanes>());
 }
 
 }  // namespace
 
 void GatherSlices(Particles& p, const ContactList& cl, std::size_t s0, std::size_t s1, const std::uint8_t* hold,
                   bool prefetch) {
-  const auto gather = [&](auto d) {
-    if (prefetch) gather_slices<true>(d, p, cl, s0, s1, hold);
-    else gather_slices<false>(d, p, cl, s0, s1, hold);
-  };
-  if constexpr (hn::MaxLanes(hn::ScalableTag<double>()) <= ContactList::gather_lanes) gather(hn::ScalableTag<double>());
-  else gather(hn::CappedTag<double, ContactList::gather_lanes>());
+  StoreSums sink{hold};
+  gather_slices_with(p, cl, s0, s1, prefetch, sink);
+}
+
+double GatherStepSlices(Particles& p, const ContactList& cl, std::size_t s0, std::size_t s1, double dt, double gamma,
+                        const LeapfrogScope& scope, bool prefetch) {
+  if (gamma > 0.0) {
+    StepSums<true> sink{dt, gamma, scope};
+    gather_slices_with(p, cl, s0, s1, prefetch, sink);
+    return sink.d2;
+  }
+  StepSums<false> sink{dt, 0.0, scope};
+  gather_slices_with(p, cl, s0, s1, prefetch, sink);
+  return sink.d2;
 }
 
 void FastPass(const ContactParams& p, LawVariant v, const Particles& s, ContactList& cl,
@@ -417,6 +481,7 @@ HWY_EXPORT(FastPass);
 HWY_EXPORT(ReferencePass);
 HWY_EXPORT(ConstantsPass);
 HWY_EXPORT(GatherSlices);
+HWY_EXPORT(GatherStepSlices);
 
 bool use_simd_target(const std::string& name, std::string& choices) {
   if (name.empty()) {
@@ -666,6 +731,13 @@ void gather_forces_block(Particles& parts, const ContactList& cl, std::size_t sl
   if (slice_begin < slice_end)
     HWY_DYNAMIC_DISPATCH(GatherSlices)(parts, cl, slice_begin, slice_end, hold,
                                        prefetch_plan(parts.size(), cl.size()).records);
+}
+
+double gather_and_step_block(Particles& parts, const ContactList& cl, std::size_t slice_begin, std::size_t slice_end,
+                             double dt, double local_damping, const LeapfrogScope& scope) {
+  if (slice_begin >= slice_end) return 0.0;
+  return HWY_DYNAMIC_DISPATCH(GatherStepSlices)(parts, cl, slice_begin, slice_end, dt, local_damping, scope,
+                                                prefetch_plan(parts.size(), cl.size()).records);
 }
 
 void gather_forces_discs(Particles& parts, const ContactList& cl, std::span<const std::uint32_t> discs) {

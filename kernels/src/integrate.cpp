@@ -1,5 +1,5 @@
-// The leapfrog on Highway vectors (a disc per lane), dispatched at run time like the contact
-// passes; the critical time step below is plain C++.
+// The leapfrog on Highway vectors (a disc per lane, the step of leapfrog-inl.hpp), dispatched at
+// run time like the contact passes; the critical time step below is plain C++.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "src/integrate.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
@@ -7,6 +7,7 @@
 #include <hwy/highway.h>
 
 #include "mdem/integrate.hpp"
+#include "src/leapfrog-inl.hpp"
 
 HWY_BEFORE_NAMESPACE();
 namespace mdem::HWY_NAMESPACE {
@@ -15,77 +16,15 @@ namespace hn = hwy::HWY_NAMESPACE;
 template <class D>
 using Vec = hn::Vec<D>;
 
-/// -1, 0, +1 as v < 0, v = 0 (or NaN), v > 0.
-template <class D>
-HWY_INLINE Vec<D> sign_of(D d, Vec<D> v) {
-  const Vec<D> zero = hn::Zero(d);
-  return hn::IfThenElse(hn::Gt(v, zero), hn::Set(d, 1.0), hn::IfThenElse(hn::Lt(v, zero), hn::Set(d, -1.0), zero));
-}
+using leapfrog_detail::LaneForces;
+using leapfrog_detail::Step;
 
-/// The state of the discs [k, k + lanes), advanced by one step:
-///   v += dt F/m (F less gamma |F| sign(v) when damped), x += dt v; omega and theta alike.
-template <bool Damped, class D>
-struct Step {
-  Vec<D> x, y, vx, vy, w, th;
-  HWY_INLINE Step(D d, const Particles& p, std::size_t k, Vec<D> dt, Vec<D> gamma)
-      : x(hn::LoadU(d, p.x.data() + k)), y(hn::LoadU(d, p.y.data() + k)), vx(hn::LoadU(d, p.vx.data() + k)),
-        vy(hn::LoadU(d, p.vy.data() + k)), w(hn::LoadU(d, p.omega.data() + k)), th(hn::LoadU(d, p.theta.data() + k)) {
-    Vec<D> ax = hn::LoadU(d, p.fx.data() + k), ay = hn::LoadU(d, p.fy.data() + k), at = hn::LoadU(d, p.torque.data() + k);
-    if constexpr (Damped) {
-      ax = hn::Sub(ax, hn::Mul(hn::Mul(gamma, hn::Abs(ax)), sign_of(d, vx)));
-      ay = hn::Sub(ay, hn::Mul(hn::Mul(gamma, hn::Abs(ay)), sign_of(d, vy)));
-      at = hn::Sub(at, hn::Mul(hn::Mul(gamma, hn::Abs(at)), sign_of(d, w)));
-    }
-    const Vec<D> im = hn::LoadU(d, p.inv_mass.data() + k), ii = hn::LoadU(d, p.inv_inertia.data() + k);
-    vx = hn::Add(vx, hn::Mul(hn::Mul(dt, ax), im));
-    vy = hn::Add(vy, hn::Mul(hn::Mul(dt, ay), im));
-    w = hn::Add(w, hn::Mul(hn::Mul(dt, at), ii));
-    x = hn::Add(x, hn::Mul(dt, vx));
-    y = hn::Add(y, hn::Mul(dt, vy));
-    th = hn::Add(th, hn::Mul(dt, w));
-  }
-  HWY_INLINE void store(D d, Particles& p, std::size_t k) const {
-    hn::StoreU(x, d, p.x.data() + k);
-    hn::StoreU(y, d, p.y.data() + k);
-    hn::StoreU(vx, d, p.vx.data() + k);
-    hn::StoreU(vy, d, p.vy.data() + k);
-    hn::StoreU(w, d, p.omega.data() + k);
-    hn::StoreU(th, d, p.theta.data() + k);
-  }
-  HWY_INLINE void store(D d, Particles& p, std::size_t k, hn::Mask<D> m) const {
-    hn::BlendedStore(x, m, d, p.x.data() + k);
-    hn::BlendedStore(y, m, d, p.y.data() + k);
-    hn::BlendedStore(vx, m, d, p.vx.data() + k);
-    hn::BlendedStore(vy, m, d, p.vy.data() + k);
-    hn::BlendedStore(w, m, d, p.omega.data() + k);
-    hn::BlendedStore(th, m, d, p.theta.data() + k);
-  }
-};
-
-/// The discs [k, k + lanes) not held: moved; returns the running maximum of their squared
-/// distance from (x_ref, y_ref).
+/// The discs [k, k + lanes) not held: moved under the forces their arrays hold.
 template <bool Damped, class D>
 HWY_INLINE Vec<D> step_lanes(D d, Particles& p, std::size_t k, Vec<D> dt, Vec<D> gamma, const LeapfrogScope& s,
                              Vec<D> d2) {
-  const Step<Damped, D> st(d, p, k, dt, gamma);
-  hn::Mask<D> move = hn::FirstN(d, hn::Lanes(d));
-  if (s.hold) {
-    const hn::Rebind<std::uint8_t, D> du8;
-    const hn::Rebind<std::uint32_t, D> du32;
-    const hn::Rebind<std::uint64_t, D> du64;
-    const auto held = hn::PromoteTo(du64, hn::PromoteTo(du32, hn::LoadU(du8, s.hold + k)));
-    // the FirstN keeps a one-lane vector's mask to its lane (its register's other lanes compare
-    // equal too, and a blended store would write them)
-    move = hn::And(hn::RebindMask(d, hn::Eq(held, hn::Zero(du64))), hn::FirstN(d, hn::Lanes(d)));
-    st.store(d, p, k, move);
-  } else {
-    st.store(d, p, k);
-  }
-  if (s.x_ref) {
-    const Vec<D> dx = hn::Sub(st.x, hn::LoadU(d, s.x_ref + k)), dy = hn::Sub(st.y, hn::LoadU(d, s.y_ref + k));
-    d2 = hn::Max(d2, hn::IfThenElseZero(move, hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy))));
-  }
-  return d2;
+  const LaneForces<D> f{hn::LoadU(d, p.fx.data() + k), hn::LoadU(d, p.fy.data() + k), hn::LoadU(d, p.torque.data() + k)};
+  return leapfrog_detail::step_lanes<Damped>(d, p, k, f, dt, gamma, s, d2);
 }
 
 template <bool Damped>
@@ -110,8 +49,11 @@ double LeapfrogBlock(Particles& p, double dt, double gamma, std::size_t k0, std:
 void LeapfrogDiscs(Particles& p, double dt, double gamma, const std::uint32_t* discs, std::size_t n) {
   const hn::CappedTag<double, 1> d1;
   for (std::size_t q = 0; q < n; ++q) {
-    if (gamma > 0.0) Step<true, decltype(d1)>(d1, p, discs[q], hn::Set(d1, dt), hn::Set(d1, gamma)).store(d1, p, discs[q]);
-    else Step<false, decltype(d1)>(d1, p, discs[q], hn::Set(d1, dt), hn::Zero(d1)).store(d1, p, discs[q]);
+    const std::size_t k = discs[q];
+    const LaneForces<decltype(d1)> f{hn::LoadU(d1, p.fx.data() + k), hn::LoadU(d1, p.fy.data() + k),
+                                     hn::LoadU(d1, p.torque.data() + k)};
+    if (gamma > 0.0) Step<true, decltype(d1)>(d1, p, k, f, hn::Set(d1, dt), hn::Set(d1, gamma)).store(d1, p, k);
+    else Step<false, decltype(d1)>(d1, p, k, f, hn::Set(d1, dt), hn::Zero(d1)).store(d1, p, k);
   }
 }
 

@@ -22,8 +22,8 @@ std::vector<std::uint32_t> discs_in_cell_order(const CellList& cl, const std::ve
   return order;
 }
 
-// Discs a block of the disc pass gathers and moves before the next: small enough that their
-// forces are still in L1 when the leapfrog reads them.
+// Discs a block of the disc pass gathers and moves: the unit the threads share the disc pass
+// out in (BlockQueue) and the layout's parts are made of.
 constexpr std::size_t slices_per_block = 32;
 constexpr std::size_t disc_block = slices_per_block * ContactList::gather_lanes;
 
@@ -382,7 +382,7 @@ void System::step(const std::function<void()>& control) {
   if (held_sig_ != boundary_signature()) mark_boundary_discs();
   const auto t0 = std::chrono::steady_clock::now();
   // the disc pass: the slices of the discs not held (move_held_discs moves the others)
-  const std::size_t n = particles.size(), lanes = ContactList::gather_lanes;
+  const std::size_t lanes = ContactList::gather_lanes;
   const std::size_t ns = std::min(contacts.slices(), (free_discs_ + lanes - 1) / lanes);
   const double dt = params.dt, damping = params.local_damping;
   const LeapfrogScope scope{held_.data(), x_build_.data(), y_build_.data()};
@@ -399,13 +399,12 @@ void System::step(const std::function<void()>& control) {
     // thread 0 first: the discs walls and membranes act on (their forces, the boundary forces,
     // their step, the walls' step), while the others start on the rest
     if (t == 0) d2_held = move_held_discs(true, control);
-    // each other disc: its forces, then its step, block by block (a thread's own blocks first)
+    // each other disc: its forces, then its step, block by block (a thread's own blocks first),
+    // its forces kept in registers from the one to the other
     std::size_t block = 0;
     while (blocks.next(t, block)) {
       const std::size_t s0 = block * slices_per_block, s1 = std::min(ns, s0 + slices_per_block);
-      gather_forces_block(particles, contacts, s0, s1, held_.data());
-      const std::size_t k0 = ContactList::gather_lanes * s0, k1 = std::min(n, ContactList::gather_lanes * s1);
-      d2 = std::max(d2, leapfrog_block(particles, dt, damping, k0, k1, scope));
+      d2 = std::max(d2, gather_and_step_block(particles, contacts, s0, s1, dt, damping, scope));
     }
   }
   radii_changed_ = false;

@@ -15,6 +15,7 @@
 #include "mdem/aligned.hpp"
 #include "mdem/cell_list.hpp"
 #include "mdem/contact_law.hpp"
+#include "mdem/integrate.hpp"
 #include "mdem/particles.hpp"
 
 namespace mdem {
@@ -222,6 +223,13 @@ void gather_forces(Particles& parts, const ContactList& cl);
 /// for none).
 void gather_forces_block(Particles& parts, const ContactList& cl, std::size_t slice_begin,
                          std::size_t slice_end, const std::uint8_t* hold = nullptr);
+/// The disc pass of a cycle: gather_forces_block() of slices [slice_begin, slice_end), each
+/// vector of discs then moved by leapfrog_block() under the forces just summed, in registers:
+/// the discs' arrays fx, fy, torque are neither written nor read (System::step(), whose cycles
+/// nothing measures; the held discs, hold[k] != 0, are neither gathered nor moved). The same bits
+/// as the two calls; returns leapfrog_block()'s largest squared distance (m^2).
+double gather_and_step_block(Particles& parts, const ContactList& cl, std::size_t slice_begin, std::size_t slice_end,
+                             double dt, double local_damping, const LeapfrogScope& scope);
 /// The same for the discs listed (array indices), one at a time on the calling thread: the bits of
 /// the sliced gather.
 void gather_forces_discs(Particles& parts, const ContactList& cl, std::span<const std::uint32_t> discs);

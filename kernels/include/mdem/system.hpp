@@ -90,7 +90,10 @@ class System {
   void integrate();
   /// compute_forces() + integrate() in one pass over the discs: the same bits. The fast kernel
   /// stores the contacts' forces only: their fn, ft, moment and state stay those of the last
-  /// compute_forces() (contacts.measured false until the next).
+  /// compute_forces() (contacts.measured false until the next). Nor are the discs' sums stored:
+  /// particles.fx, fy and torque hold this cycle's forces only for the discs walls and membranes
+  /// act on; the others' move each disc straight from the gather to its step, and are those of
+  /// the last compute_forces() (or the state read in).
   void step() { step(nullptr); }
   /// The same, with `control` called where a caller of compute_forces() then integrate() acts
   /// between the two: once this cycle's wall loads and membrane end loads are known (wall_load,
