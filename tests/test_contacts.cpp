@@ -729,12 +729,12 @@ TEST(ContactsList, RebuildsWriteOverTheirOwnBuffersWhileThePairCountGrowsALittle
   }
 }
 
-TEST(ContactsList, SlicedGatherGivesTheBitsOfTheCsrLoop) {
-  // The gather runs on the sliced layout, a SIMD lane per disc; each disc must add its entries in
-  // its CSR order, with the side's sign, exactly as the plain loop below does. A squeezed packing
-  // with a chain gives discs of 0 to 7 entries, open and touching contacts.
+/// A squeezed packing with a chain, 300 cycles on and then measured (every force stored): discs of
+/// 0 to 7 gather entries, open and touching contacts; 37 x 23 = 851 discs, so the last slice is
+/// short (3 discs past the last whole vector of 8 or 4).
+System squeezed_chain_measured() {
   BoxSpec spec;
-  spec.nx = 37;  // 37 x 23 discs: the last slice is short
+  spec.nx = 37;
   spec.ny = 23;
   spec.chain_row = 5;
   spec.side_walls = false;
@@ -743,6 +743,14 @@ TEST(ContactsList, SlicedGatherGivesTheBitsOfTheCsrLoop) {
   System s = make_box(spec);
   for (int n = 0; n < 300; ++n) s.step();
   s.compute_forces();
+  return s;
+}
+
+TEST(ContactsList, SlicedGatherGivesTheBitsOfTheCsrLoop) {
+  // The gather runs on the sliced layout, a SIMD lane per disc; each disc must add its entries in
+  // its CSR order, with the side's sign, exactly as the plain loop below does. A squeezed packing
+  // with a chain gives discs of 0 to 7 entries, open and touching contacts.
+  const System s = squeezed_chain_measured();
   Particles p = s.particles;  // its forces: the contacts' alone (no walls, no links)
   const ContactList& cl = s.contacts;
   gather_forces(p, cl);
@@ -792,17 +800,8 @@ TEST(ContactsList, TheDiscPassStepsEachDiscUnderTheSumsTheGatherWouldStore) {
   // gather_and_step_block() keeps each vector of sums in registers and steps its discs at once:
   // the bits of gather_forces_block() then leapfrog_block(), on every SIMD target, with and
   // without local damping, with discs held (neither gathered nor moved), with the neighbour
-  // check's distance, and with a short last vector (37 x 23 = 851 discs: 3 past the last 8 or 4).
-  BoxSpec spec;
-  spec.nx = 37;
-  spec.ny = 23;
-  spec.chain_row = 5;
-  spec.side_walls = false;
-  spec.lid_speed = 0.5;
-  spec.seed = 12;
-  System s = make_box(spec);
-  for (int n = 0; n < 300; ++n) s.step();
-  s.compute_forces();
+  // check's distance, and with a short last vector.
+  const System s = squeezed_chain_measured();
   const ContactList& cl = s.contacts;
   const std::size_t n = s.particles.size(), slices = cl.slices();
   ASSERT_EQ(n % 4, 3u);
