@@ -5,7 +5,7 @@
 #define HWY_TARGET_INCLUDE "src/contacts.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 
-#include <cstring>
+#include <type_traits>
 
 #include <hwy/highway.h>
 
@@ -314,44 +314,32 @@ struct StoreSums {
       hn::StoreU(f.torque, d, p.torque.data() + k0);
       return;
     }
-    Mask<D> in = hn::FirstN(d, np - k0);
-    if (hold) {  // not the discs held (another thread gathers them)
-      const hn::Rebind<std::uint8_t, D> du8;
-      const hn::Rebind<std::uint32_t, D> du32;
-      const hn::Rebind<std::uint64_t, D> du64;
-      // a slice's last vector may run past the last disc: read its flags from a copy, not past
-      // the end of the array
-      std::uint8_t tail[ContactList::gather_lanes] = {};
-      const std::uint8_t* flags = hold + k0;
-      if (k0 + lanes > np) {
-        std::memcpy(tail, hold + k0, np - k0);
-        flags = tail;
-      }
-      const auto held = hn::PromoteTo(du64, hn::PromoteTo(du32, hn::LoadU(du8, flags)));
-      in = hn::And(in, hn::RebindMask(d, hn::Eq(held, hn::Zero(du64))));
-    }
+    // not the discs held (another thread gathers them)
+    const Mask<D> in = leapfrog_detail::free_lanes(d, hold, k0, np);
     hn::BlendedStore(f.fx, in, d, p.fx.data() + k0);
     hn::BlendedStore(f.fy, in, d, p.fy.data() + k0);
     hn::BlendedStore(f.torque, in, d, p.torque.data() + k0);
   }
 };
 
+/// The vectors the gather runs on: the widest of at most gather_lanes doubles (one slice's discs).
+using GatherTag = std::conditional_t<(hn::MaxLanes(hn::ScalableTag<double>()) <= ContactList::gather_lanes),
+                                     hn::ScalableTag<double>, hn::CappedTag<double, ContactList::gather_lanes>>;
+
 /// The gather's sums not stored but spent at once: the discs' leapfrog step under them (those
-/// not held, leapfrog-inl.hpp), the largest squared distance from the scope's reference places
-/// kept in d2. A vector that runs past the last disc steps lane by lane, as leapfrog_block's tail
-/// does (the same bits).
+/// not held, leapfrog-inl.hpp), the running maximum of their squared distance from the scope's
+/// reference places kept per lane (far) and reduced once by distance(). A vector that runs past
+/// the last disc steps lane by lane, as leapfrog_block's tail does (the same bits).
 template <bool Damped>
 struct StepSums {
   double dt, gamma;
   const LeapfrogScope& scope;
-  double d2 = 0.0;
-  template <class D>
-  HWY_INLINE void operator()(D d, Particles& p, std::size_t k0, const leapfrog_detail::LaneForces<D>& f) {
+  Vec<GatherTag> far = hn::Zero(GatherTag());
+  double far_tail = 0.0;
+  HWY_INLINE void operator()(GatherTag d, Particles& p, std::size_t k0, const leapfrog_detail::LaneForces<GatherTag>& f) {
     const std::size_t lanes = hn::Lanes(d), np = p.size();
     if (k0 + lanes <= np) {
-      const Vec<D> far = leapfrog_detail::step_lanes<Damped>(d, p, k0, f, hn::Set(d, dt), hn::Set(d, gamma), scope,
-                                                             hn::Zero(d));
-      d2 = std::max(d2, hn::GetLane(hn::MaxOfLanes(d, far)));
+      far = leapfrog_detail::step_lanes<Damped>(d, p, k0, f, hn::Set(d, dt), hn::Set(d, gamma), scope, far);
       return;
     }
     HWY_ALIGN double fx[ContactList::gather_lanes], fy[ContactList::gather_lanes], tq[ContactList::gather_lanes];
@@ -362,11 +350,13 @@ struct StepSums {
     for (std::size_t k = k0; k < np; ++k) {
       const leapfrog_detail::LaneForces<OneLane> one{hn::Set(d1, fx[k - k0]), hn::Set(d1, fy[k - k0]),
                                                      hn::Set(d1, tq[k - k0])};
-      const Vec<OneLane> far = leapfrog_detail::step_lanes<Damped>(d1, p, k, one, hn::Set(d1, dt), hn::Set(d1, gamma),
-                                                                   scope, hn::Zero(d1));
-      d2 = std::max(d2, hn::GetLane(far));
+      const Vec<OneLane> d2 = leapfrog_detail::step_lanes<Damped>(d1, p, k, one, hn::Set(d1, dt), hn::Set(d1, gamma),
+                                                                  scope, hn::Zero(d1));
+      far_tail = std::max(far_tail, hn::GetLane(d2));
     }
   }
+  /// The largest squared distance (m^2) of a disc moved.
+  [[nodiscard]] double distance() const { return std::max(hn::GetLane(hn::MaxOfLanes(GatherTag(), far)), far_tail); }
 };
 
 /// The gather of slices [s0, s1): per disc the sum of +-(fx, fy) and the torque of its entries,
@@ -413,15 +403,11 @@ void gather_slices(D d, Particles& p, const ContactList& cl, std::size_t s0, std
   }
 }
 
-/// gather_slices() on the widest vector of at most gather_lanes doubles.
+/// gather_slices() on GatherTag's vectors.
 template <class Sink>
 void gather_slices_with(Particles& p, const ContactList& cl, std::size_t s0, std::size_t s1, bool prefetch, Sink& sink) {
-  const auto gather = [&](auto d) {
-    if (prefetch) gather_slices<true>(d, p, cl, s0, s1, sink);
-    else gather_slices<false>(d, p, cl, s0, s1, sink);
-  };
-  if constexpr (hn::MaxLanes(hn::ScalableTag<double>()) <= ContactList::gather_lanes) gather(hn::ScalableTag<double>());
-  else gather(hn::CappedTag<double, ContactList::gather_lanes>());
+  if (prefetch) gather_slices<true>(GatherTag(), p, cl, s0, s1, sink);
+  else gather_slices<false>(GatherTag(), p, cl, s0, s1, sink);
 }
 
 }  // namespace
@@ -437,11 +423,11 @@ double GatherStepSlices(Particles& p, const ContactList& cl, std::size_t s0, std
   if (gamma > 0.0) {
     StepSums<true> sink{dt, gamma, scope};
     gather_slices_with(p, cl, s0, s1, prefetch, sink);
-    return sink.d2;
+    return sink.distance();
   }
   StepSums<false> sink{dt, 0.0, scope};
   gather_slices_with(p, cl, s0, s1, prefetch, sink);
-  return sink.d2;
+  return sink.distance();
 }
 
 void FastPass(const ContactParams& p, LawVariant v, const Particles& s, ContactList& cl,

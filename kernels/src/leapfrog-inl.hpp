@@ -14,6 +14,10 @@
 
 #include <hwy/highway.h>
 
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+
 #include "mdem/integrate.hpp"
 #include "mdem/particles.hpp"
 
@@ -27,6 +31,29 @@ template <class D>
 HWY_INLINE hn::Vec<D> sign_of(D d, hn::Vec<D> v) {
   const hn::Vec<D> zero = hn::Zero(d);
   return hn::IfThenElse(hn::Gt(v, zero), hn::Set(d, 1.0), hn::IfThenElse(hn::Lt(v, zero), hn::Set(d, -1.0), zero));
+}
+
+/// The lanes of the discs [k, k + lanes) that exist (below n) and are not held (hold[k] == 0;
+/// hold nullptr: none is). The flags of a vector that runs past n are read from a copy, not past
+/// the end of the array.
+template <class D>
+HWY_INLINE hn::Mask<D> free_lanes(D d, const std::uint8_t* hold, std::size_t k, std::size_t n) {
+  const std::size_t lanes = hn::Lanes(d);
+  // the FirstN keeps a one-lane vector's mask to its lane (its register's other lanes compare
+  // equal too, and a blended store would write them)
+  const hn::Mask<D> in = hn::FirstN(d, std::min(lanes, n - k));
+  if (!hold) return in;
+  const hn::Rebind<std::uint8_t, D> du8;
+  const hn::Rebind<std::uint32_t, D> du32;
+  const hn::Rebind<std::uint64_t, D> du64;
+  std::uint8_t tail[hn::MaxLanes(D())] = {};
+  const std::uint8_t* flags = hold + k;
+  if (k + lanes > n) {
+    std::memcpy(tail, hold + k, n - k);
+    flags = tail;
+  }
+  const auto held = hn::PromoteTo(du64, hn::PromoteTo(du32, hn::LoadU(du8, flags)));
+  return hn::And(in, hn::RebindMask(d, hn::Eq(held, hn::Zero(du64))));
 }
 
 /// The forces and torques on the discs [k, k + lanes) (N, N m).
@@ -81,19 +108,9 @@ template <bool Damped, class D>
 HWY_INLINE hn::Vec<D> step_lanes(D d, Particles& p, std::size_t k, LaneForces<D> f, hn::Vec<D> dt, hn::Vec<D> gamma,
                                  const LeapfrogScope& s, hn::Vec<D> d2) {
   const Step<Damped, D> st(d, p, k, f, dt, gamma);
-  hn::Mask<D> move = hn::FirstN(d, hn::Lanes(d));
-  if (s.hold) {
-    const hn::Rebind<std::uint8_t, D> du8;
-    const hn::Rebind<std::uint32_t, D> du32;
-    const hn::Rebind<std::uint64_t, D> du64;
-    const auto held = hn::PromoteTo(du64, hn::PromoteTo(du32, hn::LoadU(du8, s.hold + k)));
-    // the FirstN keeps a one-lane vector's mask to its lane (its register's other lanes compare
-    // equal too, and a blended store would write them)
-    move = hn::And(hn::RebindMask(d, hn::Eq(held, hn::Zero(du64))), hn::FirstN(d, hn::Lanes(d)));
-    st.store(d, p, k, move);
-  } else {
-    st.store(d, p, k);
-  }
+  const hn::Mask<D> move = free_lanes(d, s.hold, k, k + hn::Lanes(d));
+  if (s.hold) st.store(d, p, k, move);
+  else st.store(d, p, k);
   if (s.x_ref) {
     const hn::Vec<D> dx = hn::Sub(st.x, hn::LoadU(d, s.x_ref + k)), dy = hn::Sub(st.y, hn::LoadU(d, s.y_ref + k));
     d2 = hn::Max(d2, hn::IfThenElseZero(move, hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy))));
