@@ -800,7 +800,8 @@ TEST(ContactsList, TheDiscPassStepsEachDiscUnderTheSumsTheGatherWouldStore) {
   // gather_and_step_block() keeps each vector of sums in registers and steps its discs at once:
   // the bits of gather_forces_block() then leapfrog_block(), on every SIMD target, with and
   // without local damping, with discs held (neither gathered nor moved), with the neighbour
-  // check's distance, and with a short last vector.
+  // check's distance or the speed bound's speed (the largest vx^2 + vy^2 of a disc moved, after
+  // its step), and with a short last vector.
   const System s = squeezed_chain_measured();
   const ContactList& cl = s.contacts;
   const std::size_t n = s.particles.size(), slices = cl.slices();
@@ -816,8 +817,10 @@ TEST(ContactsList, TheDiscPassStepsEachDiscUnderTheSumsTheGatherWouldStore) {
   for (const std::int64_t target : hwy::SupportedAndGeneratedTargets()) {
     hwy::SetSupportedTargetsForTest(target);
     for (const double damping : {0.0, 0.3}) {
-      for (const bool held : {false, true}) {
-        const LeapfrogScope scope{held ? hold.data() : nullptr, x_ref.data(), y_ref.data()};
+      for (const auto& [held, by_speed] : {std::pair{false, false}, {false, true}, {true, false}, {true, true}}) {
+        const std::uint8_t* h = held ? hold.data() : nullptr;
+        const LeapfrogScope scope = by_speed ? LeapfrogScope{h, nullptr, nullptr, true}
+                                             : LeapfrogScope{h, x_ref.data(), y_ref.data()};
         Particles split = s.particles, fused = s.particles;
         // one block of slices, then the rest: the disc pass runs block by block
         const std::size_t cut = slices / 3;
@@ -842,12 +845,18 @@ TEST(ContactsList, TheDiscPassStepsEachDiscUnderTheSumsTheGatherWouldStore) {
           ASSERT_TRUE(same_bits(fused.fx[k], s.particles.fx[k]) && same_bits(fused.torque[k], s.particles.torque[k]));
         }
         EXPECT_EQ(moved, held ? n - static_cast<std::size_t>(std::count(hold.begin(), hold.end(), 1)) : n);
+        if (by_speed) {
+          double v2 = 0.0;
+          for (std::size_t k = 0; k < n; ++k)
+            if (!held || hold[k] == 0) v2 = std::max(v2, split.vx[k] * split.vx[k] + split.vy[k] * split.vy[k]);
+          EXPECT_TRUE(same_bits(d2_split, v2)) << hwy::TargetName(target) << ": " << d2_split << " vs " << v2;
+        }
         ++compared;
       }
     }
   }
   hwy::SetSupportedTargetsForTest(0);  // back to every target the CPU supports
-  EXPECT_GE(compared, 8u);
+  EXPECT_GE(compared, 16u);
 }
 
 TEST(ContactsList, PairForcesMatchTheLawPerContact) {

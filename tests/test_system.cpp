@@ -234,7 +234,8 @@ TEST(SystemCycle, TheThreadLayoutKeepsWhatThreadsShareTogether) {
 
 TEST(SystemCycle, RebuildsExactlyWhenADiscMovedHalfTheSkin) {
   // Before every cycle: is a rebuild due by the rule of system.hpp, from the positions now and
-  // those at the last rebuild (build_state)? The count of rebuilds must follow.
+  // those at the last rebuild (build_state)? The count of rebuilds must follow, whether step()
+  // measured the distances or bounded them by the speeds.
   ASSERT_TRUE(test::every_loop_threaded()) << "MDEM_PARALLEL_THRESHOLD=0 threads every loop";
   const Threads t(2);
   System s = make_box(squeezed_box());
@@ -265,6 +266,11 @@ TEST(SystemCycle, RebuildsExactlyWhenADiscMovedHalfTheSkin) {
     }
   }
   EXPECT_GT(due, 20u);
+  // most of those checks were the speed bound's (system.cpp, "The neighbour check by speed"),
+  // which read no build position (1866 of the 2000 here), and it handed the cycles near a rebuild
+  // to the exact check: the rule above held on both
+  EXPECT_GT(s.speed_checked, static_cast<std::uint64_t>(cycles) / 2);
+  EXPECT_LT(s.speed_checked + due, static_cast<std::uint64_t>(cycles));
 }
 
 TEST(SystemCycle, HandMovedDiscsNeedInvalidate) {

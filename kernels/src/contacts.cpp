@@ -328,7 +328,8 @@ using GatherTag = std::conditional_t<(hn::MaxLanes(hn::ScalableTag<double>()) <=
 
 /// The gather's sums not stored but spent at once: the discs' leapfrog step under them (those
 /// not held, leapfrog-inl.hpp), the running maximum of their squared distance from the scope's
-/// reference places kept per lane (far) and reduced once by distance(). A vector that runs past
+/// reference places (or of their squared speed) kept per lane (far) and reduced once by
+/// distance(). A vector that runs past
 /// the last disc steps lane by lane, as leapfrog_block's tail does (the same bits).
 template <bool Damped>
 struct StepSums {
@@ -355,7 +356,7 @@ struct StepSums {
       far_tail = std::max(far_tail, hn::GetLane(d2));
     }
   }
-  /// The largest squared distance (m^2) of a disc moved.
+  /// The largest squared distance (m^2) of a disc moved (or squared speed, m^2/s^2).
   [[nodiscard]] double distance() const { return std::max(hn::GetLane(hn::MaxOfLanes(GatherTag(), far)), far_tail); }
 };
 

@@ -103,7 +103,7 @@ struct Step {
 };
 
 /// The discs [k, k + lanes) not held, moved under forces f; returns the running maximum d2 of
-/// their squared distance from (x_ref, y_ref).
+/// their squared distance from (x_ref, y_ref), or of their squared speed (scope.speed).
 template <bool Damped, class D>
 HWY_INLINE hn::Vec<D> step_lanes(D d, Particles& p, std::size_t k, LaneForces<D> f, hn::Vec<D> dt, hn::Vec<D> gamma,
                                  const LeapfrogScope& s, hn::Vec<D> d2) {
@@ -114,6 +114,8 @@ HWY_INLINE hn::Vec<D> step_lanes(D d, Particles& p, std::size_t k, LaneForces<D>
   if (s.x_ref) {
     const hn::Vec<D> dx = hn::Sub(st.x, hn::LoadU(d, s.x_ref + k)), dy = hn::Sub(st.y, hn::LoadU(d, s.y_ref + k));
     d2 = hn::Max(d2, hn::IfThenElseZero(move, hn::Add(hn::Mul(dx, dx), hn::Mul(dy, dy))));
+  } else if (s.speed) {
+    d2 = hn::Max(d2, hn::IfThenElseZero(move, hn::Add(hn::Mul(st.vx, st.vx), hn::Mul(st.vy, st.vy))));
   }
   return d2;
 }

@@ -113,6 +113,10 @@ void System::rebuild() {
   growth_since_build_ = 0.0;
   moved2_ = 0.0;
   moved_known_ = true;
+  bound_ = 0.0;
+  bound_known_ = true;
+  reach_ = 0.0;
+  for (std::size_t k = 0; k < p.size(); ++k) reach_ = std::max(reach_, std::abs(p.x[k]) + std::abs(p.y[k]));
   mark_boundary_discs();
   ++rebuilds;
   rebuild_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -247,6 +251,7 @@ void System::restore_build_state(const BuildState& b) {
   }
   mark_boundary_discs();
   moved_known_ = false;  // measured afresh at the next force pass
+  bound_known_ = false;
   stale_ = b.stale;
 }
 
@@ -265,14 +270,40 @@ double System::max_displacement2() const {
   return d2;
 }
 
-bool System::needs_rebuild() const {
-  if (stale_ || x_build_.size() != particles.size()) return true;
-  // the displacements the last integrate() measured on its way, or measured now
-  const double d_disc = std::sqrt(moved_known_ ? moved2_ : max_displacement2()) + growth_since_build_;
+double System::wall_moved() const {
   double d_wall = 0.0;
   for (std::size_t w = 0; w < walls.size(); ++w)
     d_wall = std::max(d_wall, std::hypot(walls[w].wall.px - wall_x_build_[w],
                                          walls[w].wall.py - wall_y_build_[w]));
+  return d_wall;
+}
+
+// The neighbour check by speed. The exact check reads every disc's place at the last rebuild
+// (x_build_, y_build_: 16 bytes a disc a cycle). But a disc moves dt |v| a step, so the sum of
+// dt max|v| over the steps since the rebuild bounds how far any disc went; while that bound
+// leaves the exact check nothing to find, step() measures the discs' largest speed instead of
+// their distances (in registers, from the velocities it has just computed), and the exact check
+// runs only once the bound comes near the skin. The rebuilds come at the very cycles the exact
+// check alone would call them: the bound only answers "no rebuild" where the exact check would
+// (bound_clears() keeps a relative margin of 1e-6 for their roundings), and where it cannot
+// answer, the distances are measured (once, max_displacement2(); then step() measures them
+// itself until the rebuild). The bound grows by dt max|v| (1 + 1e-9), plus the positions' own
+// rounding (an addition to a coordinate of magnitude up to reach_ + bound_, half an ulp each);
+// the discs held are measured exactly every cycle. On the biaxial test's compression about 90 %
+// of the cycles between rebuilds are settled by the bound (the platens' travel calls most
+// rebuilds, not the discs').
+bool System::bound_clears(double bound, double d_wall) const {
+  constexpr double margin = 1e-6;
+  const double d_disc = bound * (1.0 + margin) + growth_since_build_, limit = params.skin * (1.0 - margin);
+  return 2.0 * d_disc < limit && d_disc + d_wall < limit;
+}
+
+bool System::needs_rebuild() const {
+  if (stale_ || x_build_.size() != particles.size()) return true;
+  const double d_wall = wall_moved();
+  if (!moved_known_ && bound_known_ && bound_clears(bound_, d_wall)) return false;
+  // the displacements the last integrate() measured on its way, or measured now
+  const double d_disc = std::sqrt(moved_known_ ? moved2_ : max_displacement2()) + growth_since_build_;
   // a pair closes its gap by at most 2 d_disc, a disc and a wall by d_disc + d_wall (d_disc
   // includes any radius growth)
   return 2.0 * d_disc > params.skin || d_disc + d_wall > params.skin;
@@ -385,7 +416,11 @@ void System::step(const std::function<void()>& control) {
   const std::size_t lanes = ContactList::gather_lanes;
   const std::size_t ns = std::min(contacts.slices(), (free_discs_ + lanes - 1) / lanes);
   const double dt = params.dt, damping = params.local_damping;
-  const LeapfrogScope scope{held_.data(), x_build_.data(), y_build_.data()};
+  // the next cycle's neighbour check: by the discs' speeds while the bound, two steps at the last
+  // speed further on, stays clear of the skin (a guess: where it fails, the check measures)
+  const bool by_speed = bound_known_ && bound_clears(bound_ + 2.0 * dt * std::max(speed_, 0.0), wall_moved());
+  const LeapfrogScope scope = by_speed ? LeapfrogScope{held_.data(), nullptr, nullptr, true}
+                                       : LeapfrogScope{held_.data(), x_build_.data(), y_build_.data()};
   const int threads = threaded() ? team() : 1;
   BlockQueue blocks((ns + slices_per_block - 1) / slices_per_block, threads);
   // nothing measures a step's contacts: the fast pass stores their forces only (the reference all)
@@ -409,8 +444,18 @@ void System::step(const std::function<void()>& control) {
   }
   radii_changed_ = false;
   contacts.measured = store == Store::all;
-  moved2_ = std::max(d2, d2_held);
-  moved_known_ = true;
+  if (by_speed) {
+    speed_ = std::sqrt(d2);
+    constexpr double ulp = 2.3e-16;  // 2^-52: an addition's rounding is at most half that of its result
+    const double rounding = ulp * (reach_ + 2.0 * bound_ + 2.0 * dt * speed_);
+    bound_ = std::max(bound_ + dt * speed_ * (1.0 + 1e-9) + rounding, std::sqrt(d2_held));
+    moved_known_ = false;
+    ++speed_checked;
+  } else {
+    moved2_ = std::max(d2, d2_held);
+    moved_known_ = true;
+    bound_ = std::sqrt(moved2_);
+  }
   ++cycle;
   // the governor times the cycles alike: not those that rebuilt the contact list
   if (params.adapt_threads && !rebuilt)
@@ -450,6 +495,7 @@ void System::integrate() {
   }
   apply_end_constraints();
   moved_known_ = false;
+  bound_known_ = false;
   ++cycle;
 }
 
@@ -476,6 +522,8 @@ double System::move_held_discs(bool gather, const std::function<void()>& control
 void System::finish_integrate(double d2) {
   moved2_ = std::max(d2, move_held_discs(false));
   moved_known_ = true;
+  bound_ = std::sqrt(moved2_);
+  bound_known_ = true;
   ++cycle;
 }
 

@@ -227,7 +227,7 @@ void gather_forces_block(Particles& parts, const ContactList& cl, std::size_t sl
 /// vector of discs then moved by leapfrog_block() under the forces just summed, in registers:
 /// the discs' arrays fx, fy, torque are neither written nor read (System::step(), whose cycles
 /// nothing measures; the held discs, hold[k] != 0, are neither gathered nor moved). The same bits
-/// as the two calls; returns leapfrog_block()'s largest squared distance (m^2).
+/// as the two calls; returns leapfrog_block()'s largest squared distance (m^2), or squared speed.
 double gather_and_step_block(Particles& parts, const ContactList& cl, std::size_t slice_begin, std::size_t slice_end,
                              double dt, double local_damping, const LeapfrogScope& scope);
 /// The same for the discs listed (array indices), one at a time on the calling thread: the bits of

@@ -15,14 +15,18 @@ namespace mdem {
 void leapfrog(Particles& p, double dt, double local_damping);
 
 /// The discs' positions at the last neighbour-list build, for the displacement check folded into
-/// the leapfrog (m, array order), and the discs it leaves alone (hold[k] != 0).
+/// the leapfrog (m, array order), and the discs it leaves alone (hold[k] != 0). Without them,
+/// `speed` asks for the discs' largest squared speed instead, from which System bounds how far
+/// they moved without reading where they were (16 bytes a disc less to stream).
 struct LeapfrogScope {
   const std::uint8_t* hold = nullptr;  // nullptr: none held
   const double* x_ref = nullptr;       // nullptr: no displacement wanted
   const double* y_ref = nullptr;
+  bool speed = false;                  // without x_ref: the largest vx^2 + vy^2 (m^2/s^2) wanted
 };
 /// leapfrog() of the discs [begin, end) not held, on the calling thread; returns the largest
-/// squared distance (m^2) of one of them from (x_ref, y_ref) after the step (0 without x_ref).
+/// squared distance (m^2) of one of them from (x_ref, y_ref) after the step, or with `speed`
+/// (and no x_ref) the largest squared speed of one of them after it (m^2/s^2); else 0.
 double leapfrog_block(Particles& p, double dt, double local_damping, std::size_t begin,
                       std::size_t end, const LeapfrogScope& scope);
 /// leapfrog() of the discs listed (array indices), on the calling thread; the same bits.

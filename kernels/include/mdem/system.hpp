@@ -6,7 +6,8 @@
 //
 // step() runs a cycle in one parallel region: the contact pass, a barrier, then one pass over the
 // discs that gathers each disc's forces and moves it, and measures how far it is from where it was
-// at the last rebuild (the neighbour check of the next cycle). The discs that walls and membranes
+// at the last rebuild (the neighbour check of the next cycle), or, while the discs' speeds bound
+// that distance well within the skin, only their largest speed (system.cpp: the same rebuilds). The discs that walls and membranes
 // act on (a few hundred: membrane discs, discs near a wall) are held back in that pass: one thread
 // gathers them, adds the boundary forces and moves them while the others start on the rest
 // (BlockQueue: a thread that is late leaves its blocks to the others). With params.reorder each
@@ -54,6 +55,7 @@ class System {
   std::uint64_t cycle = 0;     // cycles done
   std::uint64_t rebuilds = 0;  // candidate-list rebuilds done
   double rebuild_seconds = 0.0;  // s, their wall time (cell list, candidate pairs, contact list, gather)
+  std::uint64_t speed_checked = 0;  // step() cycles whose neighbour check was the speed bound's (system.cpp)
 
   /// Force the next compute_forces() to rebuild the candidate pairs. Call it after editing the
   /// system by hand: after moving discs (the neighbour check measures the displacements that
@@ -155,6 +157,12 @@ class System {
   /// order and nt divides layout_parts, else an even share.
   [[nodiscard]] Block contact_block(int cls, std::size_t n, int t, int nt) const;
   [[nodiscard]] bool needs_rebuild() const;
+  /// The largest distance (m) a wall's reference point moved since the last rebuild.
+  [[nodiscard]] double wall_moved() const;
+  /// Whether discs that each moved at most `bound` (m) since the last rebuild, and walls that
+  /// moved d_wall, leave the exact neighbour check no rebuild to call for (with room for its
+  /// rounding: true only where it would say no).
+  [[nodiscard]] bool bound_clears(double bound, double d_wall) const;
   /// The largest squared displacement (m^2) of a disc from its place at the last rebuild.
   [[nodiscard]] double max_displacement2() const;
   /// held_: the discs in a wall contact or on a membrane.
@@ -195,6 +203,14 @@ class System {
   double growth_since_build_ = 0.0;  // m
   double moved2_ = 0.0;       // m^2, max_displacement2() after the last integrate()
   bool moved_known_ = false;  // moved2_ is that of the current positions
+  // The speed bound (system.cpp, "The neighbour check by speed"): no disc is further than bound_
+  // from its place at the last rebuild (if bound_known_); speed_ is the largest speed of a disc
+  // not held in the last step that measured it (m/s; -1 none), reach_ the largest |x| + |y| of a
+  // disc at the last rebuild (m: the positions' rounding).
+  double bound_ = 0.0;
+  bool bound_known_ = false;
+  double speed_ = -1.0;
+  double reach_ = 0.0;
   aligned_vector<std::uint8_t> held_;     // per disc: 1 if walls or membranes act on it
   std::vector<std::uint32_t> held_list_;  // those discs, by array index
   std::size_t held_sig_ = 0;              // boundary_signature() when they were marked
