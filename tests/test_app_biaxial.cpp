@@ -184,6 +184,11 @@ TEST(BiaxialRun, OneAndTwoThreadsGiveBitIdenticalRuns) {
     EXPECT_LE(in["rebuilds_s"].value_or(-1.0), whole);
     EXPECT_GT(in["rebuilds"].value_or(std::int64_t{0}), 0);
     EXPECT_LE(in["rebuilds"].value_or(std::int64_t{0}), summary["rebuilds"].value_or(std::int64_t{0}));
+    // the speed bound settled some of the compression's neighbour checks, but not those of its
+    // rebuilds' cycles
+    const auto by_speed = in["checked_by_speed"].value_or(std::int64_t{-1});
+    EXPECT_GT(by_speed, 0);
+    EXPECT_LE(by_speed + in["rebuilds"].value_or(std::int64_t{0}), summary["cycles"].value_or(std::int64_t{0}));
     return std::pair{slurp(out / "history.csv"), slurp(out / "final.state")};
   };
   const auto one = run(1);

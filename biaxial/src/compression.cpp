@@ -149,7 +149,7 @@ CompressionResult run_compression(System& sys, const Scene& sc, CompressionState
   const std::int64_t c_start = s.cycle;
   const auto t_comp = Clock::now();
   const double rebuild_s0 = sys.rebuild_seconds;
-  const std::uint64_t rebuilds0 = sys.rebuilds;
+  const std::uint64_t rebuilds0 = sys.rebuilds, speed_checked0 = sys.speed_checked;
   auto next_stage = static_cast<std::size_t>(s.next_stage);
   res.cycles = c_start;
   const auto where = [&](std::int64_t c) {
@@ -202,6 +202,7 @@ CompressionResult run_compression(System& sys, const Scene& sc, CompressionState
   set_loading_state(s, loading.state());
   res.rebuild_seconds = sys.rebuild_seconds - rebuild_s0;
   res.rebuilds = sys.rebuilds - rebuilds0;
+  res.speed_checked = sys.speed_checked - speed_checked0;
   obs.phase_done();
   return res;
 }

@@ -76,6 +76,7 @@ struct CompressionResult {
   // among them, and of the contact-list rebuilds (System::rebuild_seconds, wherever they fell)
   double measured_seconds = 0, snapshot_seconds = 0, rebuild_seconds = 0;
   std::uint64_t rebuilds = 0;  // -, this call's
+  std::uint64_t speed_checked = 0;  // -, this call's cycles whose neighbour check the speed bound settled (System::speed_checked)
 };
 
 /// Runs the compression of sys (set up by begin_compression, with set_compression_laws) from
