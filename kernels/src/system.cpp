@@ -251,7 +251,9 @@ void System::restore_build_state(const BuildState& b) {
   }
   mark_boundary_discs();
   moved_known_ = false;  // measured afresh at the next force pass
-  bound_known_ = false;
+  bound_known_ = false;  // and the speed bound starts from that measure
+  reach_ = 0.0;
+  for (std::size_t k = 0; k < n; ++k) reach_ = std::max(reach_, std::abs(particles.x[k]) + std::abs(particles.y[k]));
   stale_ = b.stale;
 }
 
@@ -455,6 +457,7 @@ void System::step(const std::function<void()>& control) {
     moved2_ = std::max(d2, d2_held);
     moved_known_ = true;
     bound_ = std::sqrt(moved2_);
+    bound_known_ = true;
   }
   ++cycle;
   // the governor times the cycles alike: not those that rebuilt the contact list
