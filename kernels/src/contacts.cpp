@@ -329,8 +329,8 @@ using GatherTag = std::conditional_t<(hn::MaxLanes(hn::ScalableTag<double>()) <=
 /// The gather's sums not stored but spent at once: the discs' leapfrog step under them (those
 /// not held, leapfrog-inl.hpp), the running maximum of their squared distance from the scope's
 /// reference places (or of their squared speed) kept per lane (far) and reduced once by
-/// distance(). A vector that runs past
-/// the last disc steps lane by lane, as leapfrog_block's tail does (the same bits).
+/// distance(). A vector that runs past the last disc steps lane by lane, as leapfrog_block's
+/// tail does (the same bits).
 template <bool Damped>
 struct StepSums {
   double dt, gamma;

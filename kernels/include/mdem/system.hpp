@@ -7,8 +7,9 @@
 // step() runs a cycle in one parallel region: the contact pass, a barrier, then one pass over the
 // discs that gathers each disc's forces and moves it, and measures how far it is from where it was
 // at the last rebuild (the neighbour check of the next cycle), or, while the discs' speeds bound
-// that distance well within the skin, only their largest speed (system.cpp: the same rebuilds). The discs that walls and membranes
-// act on (a few hundred: membrane discs, discs near a wall) are held back in that pass: one thread
+// that distance well within the skin, only their largest speed (system.cpp: the same rebuilds).
+// The discs that walls and membranes act on (a few hundred: membrane discs, discs near a wall)
+// are held back in that pass: one thread
 // gathers them, adds the boundary forces and moves them while the others start on the rest
 // (BlockQueue: a thread that is late leaves its blocks to the others). With params.reorder each
 // rebuild lays the arrays out for the threads (layout()): the held discs last, the others in parts
@@ -187,6 +188,11 @@ class System {
   /// The rest of integrate() after the discs not held moved, d2 their largest squared
   /// displacement: move_held_discs(false), the neighbour check's value, the cycle count.
   void finish_integrate(double d2);
+  /// The neighbour check's state once d2 (m^2) is every disc's largest squared distance from the
+  /// last rebuild, measured: moved2_, and the speed bound started from it.
+  void note_moved(double d2);
+  /// The largest |x| + |y| of a disc (m): the scale of the positions' rounding (reach_).
+  [[nodiscard]] double largest_reach() const;
   void apply_end_constraints();
   /// f(array index, wall index) for every membrane end disc tied to a wall.
   template <class F>
