@@ -13,6 +13,10 @@
 namespace mdem {
 
 namespace {
+// The rebuild rule of system.hpp: a pair closes its gap by at most 2 d_disc, a disc and a wall by
+// d_disc + d_wall (m; d_disc includes any radius growth). True while both stay within limit.
+bool gaps_hold(double d_disc, double d_wall, double limit) { return 2.0 * d_disc <= limit && d_disc + d_wall <= limit; }
+
 // The discs cell by cell in the order `cells`, keeping the counting-sort order inside each cell.
 std::vector<std::uint32_t> discs_in_cell_order(const CellList& cl, const std::vector<std::uint32_t>& cells) {
   std::vector<std::uint32_t> order;
@@ -291,7 +295,7 @@ double System::wall_moved() const {
 bool System::bound_clears(double bound, double d_wall) const {
   constexpr double margin = 1e-6;
   const double d_disc = bound * (1.0 + margin) + growth_since_build_, limit = params.skin * (1.0 - margin);
-  return 2.0 * d_disc < limit && d_disc + d_wall < limit;
+  return gaps_hold(d_disc, d_wall, limit);
 }
 
 bool System::needs_rebuild() const {
@@ -300,9 +304,7 @@ bool System::needs_rebuild() const {
   if (!moved_known_ && bound_known_ && bound_clears(bound_, d_wall)) return false;
   // the displacements the last integrate() measured on its way, or measured now
   const double d_disc = std::sqrt(moved_known_ ? moved2_ : max_displacement2()) + growth_since_build_;
-  // a pair closes its gap by at most 2 d_disc, a disc and a wall by d_disc + d_wall (d_disc
-  // includes any radius growth)
-  return 2.0 * d_disc > params.skin || d_disc + d_wall > params.skin;
+  return !gaps_hold(d_disc, d_wall, params.skin);
 }
 
 bool System::threaded() const { return static_cast<std::ptrdiff_t>(particles.size()) > parallel_threshold; }
@@ -442,7 +444,8 @@ void System::step(const std::function<void()>& control) {
   contacts.measured = store == Store::all;
   if (by_speed) {
     speed_ = std::sqrt(d2);
-    constexpr double ulp = 2.3e-16;  // 2^-52: an addition's rounding is at most half that of its result
+    // 2^-52 (2.22e-16) rounded up: an addition's rounding is at most half that of its result
+    constexpr double ulp = 2.3e-16;
     const double rounding = ulp * (reach_ + 2.0 * bound_ + 2.0 * dt * speed_);
     bound_ = std::max(bound_ + dt * speed_ * (1.0 + 1e-9) + rounding, std::sqrt(d2_held));
     moved_known_ = false;
